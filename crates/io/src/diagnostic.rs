@@ -1,0 +1,69 @@
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// Where in a file a problem is: what a user needs to find it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Location {
+    /// The file as a whole.
+    File,
+    /// A line of a text file, counting from 1.
+    Line(usize),
+    /// A byte offset into a binary file.
+    Byte(u64),
+    /// A 3DS chunk: its id and the byte offset of its header.
+    Chunk {
+        /// Chunk id, e.g. 0x4110 for vertices.
+        id: u16,
+        /// Byte offset of the chunk header.
+        offset: u64,
+    },
+    /// A named part of a structured file: `accessor 3`, `buffer 0`, `image 2`, `node 7`.
+    Item(String),
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Location::File => Ok(()),
+            Location::Line(line) => write!(f, ":{line}"),
+            Location::Byte(offset) => write!(f, ": byte {offset}"),
+            Location::Chunk { id, offset } => write!(f, ": chunk 0x{id:04X} at byte {offset}"),
+            Location::Item(item) => write!(f, ": {item}"),
+        }
+    }
+}
+
+/// A load error or warning: one line naming the file, the place and the problem,
+/// e.g. `house.obj:120: face index 0 is not valid (OBJ indices start at 1)`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Diagnostic {
+    /// The file the problem is in.
+    pub path: PathBuf,
+    /// Where in it.
+    pub location: Location,
+    /// What is wrong, without the file or place.
+    pub message: String,
+}
+
+impl Diagnostic {
+    /// A diagnostic for `path` at `location`.
+    pub fn new(path: &Path, location: Location, message: impl Into<String>) -> Self {
+        Diagnostic {
+            path: path.to_path_buf(),
+            location,
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let message = self.message.replace(['\n', '\r'], " ");
+        write!(f, "{}{}: {message}", self.path.display(), self.location)
+    }
+}
+
+impl std::error::Error for Diagnostic {}
+
+/// Why a model failed to load.
+pub type LoadError = Diagnostic;

@@ -1,0 +1,1 @@
+//! Placeholder: the MTL reader is being written.

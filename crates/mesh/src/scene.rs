@@ -1,0 +1,115 @@
+use std::collections::BTreeMap;
+
+use meshwalk_geom::{Aabb, DVec3, Mat4, Vec3};
+
+use crate::{IndexedMesh, Material, MeshError};
+
+/// Which axis the source file considers up. Scenes are always stored Y-up; this
+/// records what the loader converted from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum UpAxis {
+    /// glTF's convention, and meshwalk's.
+    #[default]
+    Y,
+    /// Common for OBJ, 3DS and CAD / GIS exports: (x, y, z) is stored as (x, z, −y).
+    Z,
+}
+
+/// One named thing in a scene: a building, a wall, a tree.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Object {
+    /// The name the source gave it; what a long-press shows.
+    pub name: String,
+    /// Free text shown under the name.
+    pub description: Option<String>,
+    /// Any further key/value metadata the source carried.
+    pub properties: BTreeMap<String, String>,
+    /// The geometry, in the object's local frame.
+    pub mesh: IndexedMesh,
+    /// Local frame to scene frame (relative to [`Scene::origin`]).
+    pub transform: Mat4,
+}
+
+impl Object {
+    /// Vertex positions in the scene frame.
+    pub fn world_positions(&self) -> impl Iterator<Item = Vec3> + '_ {
+        self.mesh
+            .positions
+            .iter()
+            .map(|&p| self.transform.transform_point3(p))
+    }
+
+    /// Bounds in the scene frame.
+    #[must_use]
+    pub fn world_aabb(&self) -> Aabb {
+        Aabb::from_points(self.world_positions())
+    }
+}
+
+/// A loaded model: objects, the materials they use, and the frame they live in.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// The objects, in source order.
+    pub objects: Vec<Object>,
+    /// Materials referenced by the meshes' material ranges.
+    pub materials: Vec<Material>,
+    /// The up axis of the source, before conversion to Y-up.
+    pub source_up: UpAxis,
+    /// Length of one model unit in metres (1 for metres, 0.01 for centimetres).
+    pub meters_per_unit: f64,
+    /// Where stored coordinates are relative to, in the source's own coordinates
+    /// (after up-axis conversion); non-zero for georeferenced models.
+    pub origin: DVec3,
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Scene {
+            objects: Vec::new(),
+            materials: Vec::new(),
+            source_up: UpAxis::Y,
+            meters_per_unit: 1.0,
+            origin: DVec3::ZERO,
+        }
+    }
+}
+
+impl Scene {
+    /// Triangles over all objects.
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.objects.iter().map(|o| o.mesh.triangle_count()).sum()
+    }
+
+    /// Vertices over all objects.
+    #[must_use]
+    pub fn vertex_count(&self) -> usize {
+        self.objects.iter().map(|o| o.mesh.vertex_count()).sum()
+    }
+
+    /// Bounds of every object in the scene frame (relative to the origin).
+    #[must_use]
+    pub fn aabb(&self) -> Aabb {
+        self.objects
+            .iter()
+            .fold(Aabb::EMPTY, |b, o| b.union(&o.world_aabb()))
+    }
+
+    /// Checks every mesh's invariants and that material ranges name existing
+    /// materials; the error names the first offending object.
+    pub fn validate(&self) -> Result<(), (usize, MeshError)> {
+        for (i, object) in self.objects.iter().enumerate() {
+            object.mesh.validate().map_err(|e| (i, e))?;
+            let material_count = self.materials.len();
+            if object
+                .mesh
+                .material_ranges
+                .iter()
+                .any(|r| r.material as usize >= material_count)
+            {
+                return Err((i, MeshError::MaterialRanges(object.mesh.triangle_count())));
+            }
+        }
+        Ok(())
+    }
+}
