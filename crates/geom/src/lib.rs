@@ -13,4 +13,4 @@
 mod aabb;
 
 pub use aabb::Aabb;
-pub use glam::{DMat4, DVec3, DVec4, Mat4, Vec2, Vec3, Vec4};
+pub use glam::{DMat4, DVec3, DVec4, Mat3, Mat4, Vec2, Vec3, Vec4};

@@ -1,0 +1,50 @@
+//! The `meshwalk` command. Argument parsing, messages and exit codes live here; every
+//! algorithm lives in the library crates.
+
+mod convert;
+mod info;
+mod load_args;
+
+use std::io::Write;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Put heavy 3D scenes — a campus, a building, a city block — into a phone's hands.
+#[derive(Parser)]
+#[command(name = "meshwalk", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Describe a model: objects, triangles, vertices, bounds, materials, topology.
+    Info(info::InfoArgs),
+    /// Convert a model to another format (chosen by the output's extension).
+    Convert(convert::ConvertArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Info(args) => info::run(&args),
+        Command::Convert(args) => convert::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) if is_broken_pipe(&error) => ExitCode::SUCCESS,
+        Err(error) => {
+            let _ = writeln!(std::io::stderr(), "error: {error:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// `meshwalk info big.obj | head` closing the pipe early is not a failure.
+fn is_broken_pipe(error: &anyhow::Error) -> bool {
+    error
+        .downcast_ref::<std::io::Error>()
+        .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+}
