@@ -1,0 +1,163 @@
+//! The `meshwalk` binary as a user runs it: output, exit codes, and never losing a file.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn meshwalk(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_meshwalk"))
+        .args(args)
+        .current_dir(workspace())
+        .output()
+        .expect("meshwalk runs")
+}
+
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn stdout(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// A temporary folder removed when dropped.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> Self {
+        let path = std::env::temp_dir().join(format!("meshwalk-cli-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&path);
+        std::fs::create_dir_all(&path).unwrap();
+        TempDir(path)
+    }
+
+    fn join(&self, name: &str) -> String {
+        self.0.join(name).display().to_string()
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+const CAMPUS: &str = "examples/models/campus-mini.obj";
+
+#[test]
+fn info_describes_the_demo_campus() {
+    let output = meshwalk(&["info", CAMPUS]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let text = stdout(&output);
+    for expected in [
+        "objects     3",
+        "triangles   26",
+        "vertices    20",
+        "Library",
+        "Dormitory 1",
+        "brick",
+        "4 boundary edges",
+    ] {
+        assert!(text.contains(expected), "missing {expected:?} in\n{text}");
+    }
+}
+
+#[test]
+fn info_json_is_machine_readable() {
+    let output = meshwalk(&["info", "--json", CAMPUS]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report: serde_json::Value = serde_json::from_str(&stdout(&output)).unwrap();
+    assert_eq!(report["objects"], 3);
+    assert_eq!(report["triangles"], 26);
+    assert_eq!(
+        report["bounds"]["max"],
+        serde_json::json!([30.0, 18.0, 30.0])
+    );
+    assert_eq!(report["per_object"][1]["name"], "Library");
+    assert_eq!(report["topology"]["non_manifold_edges"], 0);
+}
+
+#[test]
+fn a_bad_file_is_one_line_naming_the_place_and_a_failure() {
+    let dir = TempDir::new("bad");
+    let bad = dir.join("bad.obj");
+    std::fs::write(&bad, "v 0 0 0\nv 1 0 0\nf 1 2 7\n").unwrap();
+    let output = meshwalk(&["info", &bad]);
+    assert_eq!(output.status.code(), Some(1));
+    let message = stderr(&output);
+    assert_eq!(message.lines().count(), 1, "{message}");
+    assert!(
+        message.starts_with("error: ") && message.contains("bad.obj:3: vertex index 7"),
+        "{message}"
+    );
+}
+
+#[test]
+fn missing_and_unknown_files_fail_clearly() {
+    let output = meshwalk(&["info", "no/such/model.obj"]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(
+        stderr(&output).contains("no/such/model.obj: cannot open"),
+        "{}",
+        stderr(&output)
+    );
+    let output = meshwalk(&["info", "README.md"]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(
+        stderr(&output).contains("unknown model format"),
+        "{}",
+        stderr(&output)
+    );
+}
+
+#[test]
+fn convert_never_overwrites_unless_forced() {
+    let dir = TempDir::new("overwrite");
+    let out = dir.join("campus.obj");
+    std::fs::write(&out, "precious").unwrap();
+    let output = meshwalk(&["convert", CAMPUS, &out]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(
+        stderr(&output).contains("already exists (pass --force to overwrite)"),
+        "{}",
+        stderr(&output)
+    );
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious");
+    assert!(
+        !Path::new(&dir.join("campus.mtl")).exists(),
+        "nothing is written when one file is refused"
+    );
+
+    let output = meshwalk(&["convert", "--force", CAMPUS, &out]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let again = meshwalk(&["info", "--json", &out]);
+    let report: serde_json::Value = serde_json::from_str(&stdout(&again)).unwrap();
+    assert_eq!(report["triangles"], 26);
+    assert_eq!(
+        report["materials"][1]["name"], "brick",
+        "the MTL was written beside the OBJ"
+    );
+}
+
+#[test]
+fn convert_refuses_an_unknown_output_format() {
+    let dir = TempDir::new("format");
+    let output = meshwalk(&["convert", CAMPUS, &dir.join("campus.fbx")]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(
+        stderr(&output).contains("unknown output format (expected .obj or .glb)"),
+        "{}",
+        stderr(&output)
+    );
+}
+
+#[test]
+fn help_explains_the_options() {
+    let text = stdout(&meshwalk(&["convert", "--help"]));
+    for expected in ["--up", "--asset-root", "--force", ".glb"] {
+        assert!(text.contains(expected), "missing {expected} in\n{text}");
+    }
+}
