@@ -1,0 +1,1 @@
+//! Placeholder: the simplifier is being written.
