@@ -159,6 +159,12 @@ pub fn load_bytes(
     }
     builder.source_up = options.up;
     let scene = builder.finish(options.origin);
+    // Each loader checks its input where it can name the place; this is the last guard
+    // for what only shows once the scene is assembled (f32 overflow after a transform).
+    if let Err((object, problem)) = scene.validate() {
+        let name = &scene.objects[object].name;
+        return Err(context.error(Location::File, format!("object `{name}`: {problem}")));
+    }
     Ok(Loaded {
         scene,
         warnings: context.warnings,

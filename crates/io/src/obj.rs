@@ -177,6 +177,10 @@ impl<'c, 'a> ObjReader<'c, 'a> {
             if !value.is_finite() {
                 return Err(self.error(format!("`{token}` is not a finite number")));
             }
+            // Stored as f32 in the end (after recentring, which only shrinks values).
+            if value.abs() > f64::from(f32::MAX) {
+                return Err(self.error(format!("`{token}` is out of range")));
+            }
         }
         Ok(values)
     }

@@ -440,6 +440,15 @@ fn non_finite_coordinates_are_rejected() {
     );
 }
 
+/// Found by `make fuzz-obj`: a coordinate of 300 digits is a finite f64 but overflows
+/// the f32 the scene stores, which used to yield an infinite position.
+#[test]
+fn regression_fuzz_coordinate_beyond_f32_is_rejected() {
+    let huge = format!("-{}20", "6".repeat(300));
+    let message = error(&format!("v 0 0 0\nv 1 0 0\nv {huge} 0 0\nf 1 2 3\n"));
+    assert_eq!(message, format!("test.obj:3: `{huge}` is out of range"));
+}
+
 #[test]
 fn malformed_statements_are_rejected() {
     assert_eq!(error("v 0 0\n"), "test.obj:1: `v` needs 3 numbers");

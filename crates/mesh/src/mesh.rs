@@ -66,6 +66,9 @@ pub enum MeshError {
         /// The vertex.
         vertex: usize,
     },
+    /// An object's transform, or its geometry placed by it, is not finite.
+    #[error("the object's transform or its transformed bounds are not finite")]
+    TransformNotFinite,
     /// Material ranges do not tile the triangles.
     #[error("material ranges do not cover triangles 0..{0} in order")]
     MaterialRanges(usize),

@@ -100,6 +100,11 @@ impl Scene {
     pub fn validate(&self) -> Result<(), (usize, MeshError)> {
         for (i, object) in self.objects.iter().enumerate() {
             object.mesh.validate().map_err(|e| (i, e))?;
+            let bounds = object.world_aabb();
+            if !object.transform.is_finite() || !(bounds.min.is_finite() && bounds.max.is_finite())
+            {
+                return Err((i, MeshError::TransformNotFinite));
+            }
             let material_count = self.materials.len();
             if object
                 .mesh
