@@ -1,0 +1,1 @@
+//! Placeholder: the spatial core is being written.
