@@ -34,9 +34,8 @@ pub fn to_glb(scene: &Scene) -> Result<Vec<u8>, WriteError> {
         let name = scene.objects.get(index).map_or("", |o| o.name.as_str());
         WriteError::Invalid(format!("object {index} ({name:?}): {error}"))
     })?;
-    if !scene.origin.is_finite()
-        || !(scene.meters_per_unit.is_finite() && scene.meters_per_unit > 0.0)
-    {
+    let units_valid = scene.meters_per_unit.is_finite() && scene.meters_per_unit > 0.0;
+    if !(scene.origin.is_finite() && units_valid) {
         return Err(WriteError::Invalid(format!(
             "the scene origin {} or metres per unit {} is not a finite frame",
             scene.origin, scene.meters_per_unit

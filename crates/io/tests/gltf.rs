@@ -435,7 +435,7 @@ fn strips_fans_lists_and_lines() {
     let primitive = |mode: u32| json!({ "attributes": { "POSITION": 0 }, "mode": mode });
     let json = json!({
         "asset": { "version": "2.0" },
-        "nodes": [{ "mesh": 0, "translation": [10, 0, 0], "rotation": [0, 0.7071068, 0, 0.7071068],
+        "nodes": [{ "mesh": 0, "translation": [10, 0, 0], "rotation": [0, std::f32::consts::FRAC_1_SQRT_2, 0, std::f32::consts::FRAC_1_SQRT_2],
                     "extras": { "description": "A square", "floor": "2", "height": 3.5, "nested": {} } }],
         "meshes": [{ "name": "square", "primitives": [primitive(5), primitive(6), primitive(1), primitive(4)] }],
         "buffers": [{ "byteLength": 48, "uri": data_uri(&bin) }],

@@ -59,7 +59,7 @@ impl<'a> Buffers<'a> {
         let start = view.byte_offset.map_or(0, |o| o.0);
         let length = view.byte_length.0;
         let buffer = self.buffer(buffer_index, context)?;
-        let end = start.checked_add(length).unwrap_or(u64::MAX);
+        let end = start.saturating_add(length);
         usize::try_from(start)
             .ok()
             .zip(usize::try_from(end).ok())

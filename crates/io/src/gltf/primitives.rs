@@ -53,6 +53,9 @@ pub(super) fn object(
     Ok(object)
 }
 
+/// The POSITION, NORMAL and TEXCOORD_0 accessors of a primitive.
+type VertexAccessors = (usize, Option<usize>, Option<usize>);
+
 /// The object as its primitives are added.
 #[derive(Default)]
 struct Merged {
@@ -66,7 +69,7 @@ struct Merged {
     ranges: Vec<MaterialRange>,
     /// First vertex and vertex count of each (POSITION, NORMAL, TEXCOORD_0) triple
     /// already added, so primitives sharing vertex accessors share vertices.
-    vertex_blocks: HashMap<(usize, Option<usize>, Option<usize>), (u32, usize)>,
+    vertex_blocks: HashMap<VertexAccessors, (u32, usize)>,
 }
 
 impl Merged {
@@ -154,7 +157,7 @@ impl Merged {
     fn add_vertices(
         &mut self,
         buffers: &mut Buffers,
-        (position, normal, uv): (usize, Option<usize>, Option<usize>),
+        (position, normal, uv): VertexAccessors,
         here: &Location,
         context: &Context,
     ) -> Result<(u32, usize), Diagnostic> {
