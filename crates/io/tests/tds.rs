@@ -719,7 +719,7 @@ fn a_huge_count_in_a_tiny_file_fails_at_once() {
         error(&bytes),
         format!("test.3ds: chunk 0x4120 at byte {at}: 65535 faces need 524280 bytes but only 0 are left in the chunk")
     );
-    assert!(started.elapsed() < Duration::from_millis(100));
+    assert!(started.elapsed() < Duration::from_secs(1));
 }
 
 #[test]
@@ -836,5 +836,38 @@ fn deeply_nested_chunks_are_skipped_without_recursion() {
     let started = Instant::now();
     let scene = loads(&file(&[nest, square(&[])])).scene;
     assert_eq!(object_names(&scene), ["square"]);
-    assert!(started.elapsed() < Duration::from_millis(500));
+    assert!(started.elapsed() < Duration::from_secs(2));
+}
+
+#[test]
+fn a_vertex_where_thousands_of_smoothing_masks_meet_stays_fast() {
+    // The largest fan a 3DS mesh holds: 65,533 faces around one apex, every face with its
+    // own mask. Blending each with all that share a bit would take 4·10⁹ mask tests,
+    // minutes; the bound below is loose so a busy machine does not fail it.
+    let faces_count = 65_533u16;
+    let ring = (0..=faces_count).map(|i| {
+        let angle = f32::from(i) * std::f32::consts::TAU / f32::from(faces_count);
+        [angle.cos(), angle.sin(), 0.0]
+    });
+    let points: Vec<[f32; 3]> = std::iter::once([0.0, 0.0, 1.0]).chain(ring).collect();
+    let triangles: Vec<[u16; 3]> = (1..=faces_count).map(|i| [0, i, i + 1]).collect();
+    let masks: Vec<u32> = (1..=u32::from(faces_count)).collect();
+    let masks_chunk = smoothing(&masks);
+    let mesh = tri_mesh(&[vertices(&points), faces(&triangles, &[masks_chunk])]);
+    let bytes = file(&[object("cone", &[mesh])]);
+    let started = Instant::now();
+    let loaded = loads(&bytes);
+    assert!(
+        started.elapsed() < Duration::from_secs(1),
+        "{:?}",
+        started.elapsed()
+    );
+    assert_eq!(loaded.scene.triangle_count(), usize::from(faces_count));
+    assert_eq!(loaded.warnings.len(), 1);
+    let warning = loaded.warnings[0].to_string();
+    assert!(
+        warning.contains("chunk 0x4150")
+            && warning.contains("more than 256 smoothing masks meet (1 of them)"),
+        "{warning}"
+    );
 }

@@ -5,7 +5,7 @@ use meshwalk_mesh::{MaterialRange, RawObject, SceneBuilder};
 
 use super::chunk::{Chunk, Read};
 use super::material::Palette;
-use super::smoothing::split_by_smoothing;
+use super::smoothing::{split_by_smoothing, MAX_MASKS_PER_VERTEX};
 use crate::{Context, Location};
 
 const TRI_MESH: u16 = 0x4100;
@@ -24,8 +24,8 @@ struct TriMesh {
     uvs: Option<(Vec<Vec2>, Location)>,
     faces: Vec<[u32; 3]>,
     groups: Vec<MaterialGroup>,
-    /// One smoothing mask per face, when the file has them.
-    smoothing: Option<Vec<u32>>,
+    /// One smoothing mask per face, when the file has them, and their chunk.
+    smoothing: Option<(Vec<u32>, Location)>,
 }
 
 /// A face material group (0x4130): the faces drawn with one material.
@@ -150,7 +150,7 @@ fn parse_faces(chunk: Chunk, mesh: &mut TriMesh) -> Read<()> {
         let child = child?;
         match child.id {
             FACE_MATERIALS => mesh.groups.push(material_group(child, count)?),
-            SMOOTHING => mesh.smoothing = Some(smoothing_masks(child, count)?),
+            SMOOTHING => mesh.smoothing = Some((smoothing_masks(child, count)?, child.location())),
             _ => {}
         }
     }
@@ -242,9 +242,16 @@ fn assemble(
         ..RawObject::named(name)
     };
     match mesh.smoothing {
-        Some(masks) => {
+        Some((masks, location)) => {
             let masks: Vec<u32> = order.iter().map(|&face| masks[face]).collect();
             let smoothed = split_by_smoothing(&mesh.positions, &faces, &masks);
+            if smoothed.crowded_vertices > 0 {
+                let message = format!(
+                    "object '{}' has vertices where more than {MAX_MASKS_PER_VERTEX} smoothing masks meet ({} of them); there, faces blend only with faces of the same mask",
+                    object.name, smoothed.crowded_vertices
+                );
+                context.warn(location, message);
+            }
             let sources = &smoothed.source_vertex;
             object.positions = sources
                 .iter()

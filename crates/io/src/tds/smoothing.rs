@@ -12,6 +12,12 @@ use std::collections::HashMap;
 
 use meshwalk_geom::{DVec3, Vec3};
 
+/// Beyond this many distinct masks at one vertex, blending by shared bits costs the
+/// square of their number (65,535 faces of distinct masks around one vertex: 4·10⁹ mask
+/// tests, minutes for one file). Real files have a handful, so past the limit faces
+/// there blend only with faces of the very same mask, and the caller warns.
+pub(super) const MAX_MASKS_PER_VERTEX: usize = 256;
+
 /// A mesh's vertices split so that each carries one normal.
 pub(super) struct Smoothed {
     /// For each new vertex, the source vertex it copies.
@@ -20,6 +26,8 @@ pub(super) struct Smoothed {
     pub normals: Vec<Vec3>,
     /// Three new-vertex indices per face, in face order.
     pub indices: Vec<u32>,
+    /// Vertices with more than [`MAX_MASKS_PER_VERTEX`] distinct masks.
+    pub crowded_vertices: usize,
 }
 
 /// One face corner, sorted so that the corners of a vertex, and within them those of a
@@ -36,7 +44,7 @@ struct Corner {
 /// `positions.len()`, and `masks` holds one mask per face.
 ///
 /// Cost: a sort of the corners, plus, at each vertex, a pass over its distinct masks
-/// for each distinct mask; real files have a handful of masks per vertex.
+/// for each distinct mask, at most [`MAX_MASKS_PER_VERTEX`] of them.
 pub(super) fn split_by_smoothing(
     positions: &[DVec3],
     faces: &[[u32; 3]],
@@ -68,6 +76,7 @@ pub(super) fn split_by_smoothing(
         source_vertex: Vec::new(),
         normals: Vec::new(),
         indices: vec![0; corners.len()],
+        crowded_vertices: 0,
     };
     let mut new_vertices: HashMap<(u32, [u32; 3]), u32> = HashMap::new();
     let area_normal_of = |corner: &Corner| area_normals[corner.index as usize / 3];
@@ -76,13 +85,18 @@ pub(super) fn split_by_smoothing(
             .chunk_by(|a, b| a.mask == b.mask)
             .map(|group| (group[0].mask, group.iter().map(area_normal_of).sum()))
             .collect();
-        for group in at_vertex.chunk_by(|a, b| a.mask == b.mask) {
-            let mask = group[0].mask;
-            let shared: DVec3 = groups
-                .iter()
-                .filter(|(other, _)| other & mask != 0)
-                .map(|(_, normal)| *normal)
-                .sum();
+        let blend_by_bits = groups.len() <= MAX_MASKS_PER_VERTEX;
+        if !blend_by_bits {
+            smoothed.crowded_vertices += 1;
+        }
+        let by_mask = at_vertex.chunk_by(|a, b| a.mask == b.mask);
+        for (group, &(mask, own)) in by_mask.zip(&groups) {
+            let shared: DVec3 = if blend_by_bits {
+                let sharing = groups.iter().filter(|(other, _)| other & mask != 0);
+                sharing.map(|(_, normal)| *normal).sum()
+            } else {
+                own
+            };
             for corner in group {
                 let area_normal = if mask == 0 {
                     area_normal_of(corner)
