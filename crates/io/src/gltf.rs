@@ -132,15 +132,18 @@ fn json_error(error: &serde_json::Error, in_glb: bool, context: &Context) -> Dia
     context.error(Location::Line(error.line()), message)
 }
 
-/// The gltf crate's checks of references and enums, less one: POSITION accessors
-/// without `min`/`max` are accepted, since meshwalk computes bounds itself and
-/// exporters do omit them.
+/// The gltf crate's checks of references and enums, less one: a POSITION accessor's
+/// `min` and `max` may be missing or malformed, since meshwalk computes bounds itself
+/// and exporters do omit them.
 fn validate(root: &json::Root, context: &Context) -> Result<(), Diagnostic> {
+    check_position_references(root, context)?;
     let mut first = None;
     root.validate(root, json::Path::new, &mut |path, error| {
         let path = path().to_string();
         let bounds = path.ends_with(".min") || path.ends_with(".max");
-        if first.is_none() && !(error == ValidationError::Missing && bounds) {
+        let tolerated =
+            bounds && matches!(error, ValidationError::Missing | ValidationError::Invalid);
+        if first.is_none() && !tolerated {
             first = Some((path, error));
         }
     });
@@ -148,6 +151,28 @@ fn validate(root: &json::Root, context: &Context) -> Result<(), Diagnostic> {
         None => Ok(()),
         Some((path, error)) => Err(context.error(Location::Item(path), validation_message(error))),
     }
+}
+
+/// The gltf crate looks up each POSITION accessor, to check its bounds, without
+/// checking that it exists; this check comes first so that it never has to.
+fn check_position_references(root: &json::Root, context: &Context) -> Result<(), Diagnostic> {
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            let position = primitive.attributes.get(&json::validation::Checked::Valid(
+                json::mesh::Semantic::Positions,
+            ));
+            if let Some(accessor) = position.filter(|a| a.value() >= root.accessors.len()) {
+                return Err(context.error(
+                    Location::Item(format!("mesh {m} primitive {p}")),
+                    format!(
+                        "POSITION refers to accessor {}, which does not exist",
+                        accessor.value()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn validation_message(error: ValidationError) -> &'static str {

@@ -417,6 +417,25 @@ fn dangling_references_name_the_json_path() {
     );
 }
 
+/// Every truncation and every single-byte corruption of a small GLB either loads or
+/// fails with a diagnostic: no panic, whatever byte a damaged file has.
+#[test]
+fn damaged_glbs_fail_cleanly() {
+    for bytes in [triangle_glb(), to_glb(&survey_scene()).unwrap()] {
+        for length in 0..bytes.len() {
+            let _ = load(&bytes[..length], "cut.glb");
+        }
+        for at in 0..bytes.len() {
+            // Zero, a digit, a sign and a bracket damage the JSON in different ways.
+            for value in [0x00, b'9', b'-', b'[', 0xFF] {
+                let mut damaged = bytes.clone();
+                damaged[at] = value;
+                let _ = load(&damaged, "damaged.glb");
+            }
+        }
+    }
+}
+
 /// Four vertices of a unit square, drawn as a strip, a fan and a non-indexed list;
 /// a line primitive is skipped with a warning.
 #[test]

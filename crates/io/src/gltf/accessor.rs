@@ -131,7 +131,6 @@ fn read<T: Copy + Default>(
             buffers,
             index,
             layout,
-            count,
             sparse,
             context,
             &decode,
@@ -233,18 +232,17 @@ fn zero_filled<T: Copy + Default>(
     Ok(vec![T::default(); count * layout.components])
 }
 
-#[allow(clippy::too_many_arguments)]
 fn apply_sparse<T: Copy + Default>(
     buffers: &mut Buffers,
     index: usize,
     layout: Layout,
-    count: usize,
     sparse: &json::accessor::sparse::Sparse,
     context: &Context,
     decode: &impl Fn(&[u8]) -> T,
     values: &mut [T],
 ) -> Result<(), Diagnostic> {
     let here = || accessor_location(index);
+    let count = values.len() / layout.components;
     let sparse_count = usize::try_from(sparse.count.0)
         .map_err(|_| context.error(here(), "sparse count does not fit in memory"))?;
     let Checked::Valid(json::accessor::IndexComponentType(index_component)) =
@@ -253,30 +251,26 @@ fn apply_sparse<T: Copy + Default>(
         return Err(context.error(here(), "has an unknown sparse index componentType"));
     };
     let index_size = index_component.size();
-    let targets = sparse_slice(
-        buffers,
-        index,
-        "indices",
-        sparse.indices.buffer_view.value(),
-        sparse.indices.byte_offset.0,
-        sparse_count,
-        index_size,
-        context,
-    )?
-    .chunks_exact(index_size)
-    .map(|bytes| component_u32(index_component, bytes) as usize)
-    .collect::<Vec<_>>();
+    let indices = Span {
+        part: "indices",
+        view: sparse.indices.buffer_view.value(),
+        offset: sparse.indices.byte_offset.0,
+        count: sparse_count,
+        size: index_size,
+    };
+    let targets = sparse_slice(buffers, index, &indices, context)?
+        .chunks_exact(index_size)
+        .map(|bytes| component_u32(index_component, bytes) as usize)
+        .collect::<Vec<_>>();
     let element = layout.element_bytes();
-    let replacements = sparse_slice(
-        buffers,
-        index,
-        "values",
-        sparse.values.buffer_view.value(),
-        sparse.values.byte_offset.0,
-        sparse_count,
-        element,
-        context,
-    )?;
+    let replacements = Span {
+        part: "values",
+        view: sparse.values.buffer_view.value(),
+        offset: sparse.values.byte_offset.0,
+        count: sparse_count,
+        size: element,
+    };
+    let replacements = sparse_slice(buffers, index, &replacements, context)?;
     for (target, element_bytes) in targets.into_iter().zip(replacements.chunks_exact(element)) {
         if target >= count {
             return Err(context.error(
@@ -293,30 +287,42 @@ fn apply_sparse<T: Copy + Default>(
     Ok(())
 }
 
-/// `count` tightly packed items of `size` bytes at `offset` in a view, checked.
-#[allow(clippy::too_many_arguments)]
-fn sparse_slice<'b>(
-    buffers: &'b mut Buffers,
-    index: usize,
-    part: &str,
-    view_index: usize,
+/// `count` tightly packed items of `size` bytes at `offset` in buffer view `view`:
+/// the indices or the values of a sparse accessor.
+struct Span {
+    part: &'static str,
+    view: usize,
     offset: u64,
     count: usize,
     size: usize,
+}
+
+/// The bytes of `span`, checked against its view.
+fn sparse_slice<'b>(
+    buffers: &'b mut Buffers,
+    index: usize,
+    span: &Span,
     context: &Context,
 ) -> Result<&'b [u8], Diagnostic> {
-    let bytes = buffers.view(view_index, context)?;
+    let Span {
+        part,
+        view,
+        offset,
+        count,
+        size,
+    } = *span;
+    let bytes = buffers.view(view, context)?;
     let available = bytes.len();
     let needed = (count as u64)
         .checked_mul(size as u64)
         .and_then(|n| n.checked_add(offset));
     needed
-        .and_then(|end| bytes.get(offset as usize..usize::try_from(end).ok()?))
+        .and_then(|end| bytes.get(usize::try_from(offset).ok()?..usize::try_from(end).ok()?))
         .ok_or_else(|| {
             context.error(
                 accessor_location(index),
                 format!(
-                    "{count} sparse {part} of {size} bytes from byte {offset} run past bufferView {view_index}, which has {available} bytes"
+                    "{count} sparse {part} of {size} bytes from byte {offset} run past bufferView {view}, which has {available} bytes"
                 ),
             )
         })
