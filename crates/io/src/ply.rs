@@ -533,6 +533,11 @@ trait Values {
     /// Bytes that values can still come from.
     fn bytes_left(&self) -> u64;
 
+    /// Whether `needed` bytes, counted at [`Values::least_bytes`] a value, can follow.
+    fn fits(&self, needed: u64) -> bool {
+        needed <= self.bytes_left()
+    }
+
     /// The next `len` bytes, when items of a fixed binary size can be decoded in place.
     fn fixed_block(&mut self, _len: u64) -> Option<Block<'_>> {
         None
@@ -668,9 +673,13 @@ impl Values for Ascii<'_> {
         2
     }
 
-    /// Counts the separator that the last value of the file may lack.
     fn bytes_left(&self) -> u64 {
-        self.bytes.len().saturating_sub(self.pos) as u64 + 1
+        self.bytes.len().saturating_sub(self.pos) as u64
+    }
+
+    /// The last value of the file may lack its separator.
+    fn fits(&self, needed: u64) -> bool {
+        needed <= self.bytes_left() + 1
     }
 
     fn has_more(&mut self) -> bool {
@@ -790,10 +799,10 @@ fn least_item_bytes<V: Values>(element: &Element, plan: &Plan, corners: u64, val
 fn check_count<V: Values>(element: &Element, plan: &Plan, values: &mut V) -> Result<(), Fault> {
     let least = least_item_bytes(element, plan, 0, values);
     let bytes_left = values.bytes_left();
-    if element
+    if !element
         .count
         .checked_mul(least)
-        .is_none_or(|needed| needed > bytes_left)
+        .is_some_and(|needed| values.fits(needed))
     {
         return Err(Fault::new(
             values.location(),
@@ -816,9 +825,8 @@ fn read_vertices<V: Values>(
     let count = usize::try_from(element.count).unwrap_or_default();
     let mut vertices = Vertices::with_capacity(count, plan);
     if let Some(stride) = element.fixed_stride() {
-        let fields = fixed_fields(element, plan);
         if let Some(block) = values.fixed_block(element.count.saturating_mul(stride as u64)) {
-            read_vertex_block(&block, stride, &fields, &mut vertices)?;
+            read_vertex_block(&block, stride, &fixed_fields(element, plan), &mut vertices)?;
             return Ok(vertices);
         }
     }
@@ -980,9 +988,9 @@ fn list_len<V: Values>(count: Scalar, item: Scalar, values: &mut V) -> Result<u6
     }
     let len = len as u64;
     let bytes_left = values.bytes_left();
-    if len
+    if !len
         .checked_mul(values.least_bytes(item))
-        .is_none_or(|needed| needed > bytes_left)
+        .is_some_and(|needed| values.fits(needed))
     {
         return Err(Fault::new(
             start,

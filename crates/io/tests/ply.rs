@@ -774,6 +774,36 @@ fn a_second_vertex_element_is_refused() {
     assert_refused(text.as_bytes(), ":9", "a second `vertex` element");
 }
 
+/// Seeded byte changes, truncations and insertions of valid files: each one loads or
+/// is refused, never panics or hangs.
+#[test]
+fn mutated_files_load_or_fail_without_panicking() {
+    let originals: Vec<Vec<u8>> = ENCODINGS
+        .iter()
+        .flat_map(|&e| [square_and_quad().write(e, "float"), write_cluttered(e)])
+        .collect();
+    let mut state = 0x9E37_79B9_7F4A_7C15_u64;
+    let mut below = |bound: usize| {
+        // xorshift64: deterministic, so a failing round reproduces.
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state % bound as u64) as usize
+    };
+    for round in 0..3000 {
+        let mut bytes = originals[round % originals.len()].clone();
+        for _ in 0..1 + below(4) {
+            let at = below(bytes.len());
+            match below(3) {
+                0 => bytes[at] = below(256) as u8,
+                1 => bytes.truncate(at.max(1)),
+                _ => bytes.insert(at, b"0 9-\n\xff"[below(6)]),
+            }
+        }
+        let _ = load_ply(&bytes);
+    }
+}
+
 #[test]
 fn trailing_data_is_a_warning() {
     let mut bytes = square_and_quad().write(Encoding::Ascii, "float");
