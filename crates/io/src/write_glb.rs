@@ -239,7 +239,9 @@ fn material_json(material: &Material, images: &mut Images, binary: &mut Binary) 
 }
 
 /// An object's node: its name, its mesh, its transform unless the identity (or baked
-/// into the vertices, see [`placement`]), and its description and properties as extras.
+/// into the vertices, see [`placement`]), and its description and properties as flat
+/// string extras, which the loader reads back (a property itself named `description`
+/// gives way to the description).
 fn node_json(object: &Object, mesh: Option<usize>) -> Value {
     let mut node = Map::new();
     node.insert("name".into(), json!(object.name));
