@@ -415,6 +415,24 @@ fn a_group_naming_an_undefined_material_gets_a_white_one_and_a_warning() {
 }
 
 #[test]
+fn a_material_defined_twice_keeps_faces_on_the_first() {
+    let second = material("brick", &[diffuse_u8([0, 0, 0])]);
+    let bytes = file(&[
+        material("brick", &[diffuse_u8([255, 0, 0])]),
+        second.clone(),
+        square(&[material_group("brick", &[0, 1])]),
+    ]);
+    let loaded = loads(&bytes);
+    let mesh = &loaded.scene.objects[0].mesh;
+    assert_eq!(mesh.material_ranges[0].material, 0);
+    let at = offset_of(&bytes, &second);
+    assert_eq!(
+        loaded.warnings[0].to_string(),
+        format!("test.3ds: chunk 0xAFFF at byte {at}: material 'brick' is defined twice; faces use the first")
+    );
+}
+
+#[test]
 fn materials_defined_after_the_objects_are_found() {
     let bytes = file(&[
         square(&[material_group("late", &[0, 1])]),
@@ -504,6 +522,20 @@ fn unknown_chunks_are_skipped_by_their_length() {
         ),
     ]);
     assert_eq!(loads(&bytes).scene.triangle_count(), 2);
+}
+
+#[test]
+fn a_second_face_list_replaces_the_first_with_its_groups() {
+    let first = faces(
+        &SQUARE_FACES,
+        &[material_group("brick", &[1]), smoothing(&[1, 1])],
+    );
+    let second = faces(&[[0, 1, 2]], &[]);
+    let mesh = tri_mesh(&[vertices(&SQUARE), first, second]);
+    let scene = loads(&file(&[object("square", &[mesh])])).scene;
+    assert_eq!(scene.triangle_count(), 1);
+    assert_eq!(material_names(&scene), ["default"]);
+    assert!(scene.objects[0].mesh.normals.is_none());
 }
 
 #[test]

@@ -137,6 +137,9 @@ fn local_matrix(chunk: Chunk) -> Read<()> {
 fn parse_faces(chunk: Chunk, mesh: &mut TriMesh) -> Read<()> {
     let mut fields = chunk.fields();
     let count = fields.count(8, "faces")?;
+    // A second face list replaces the first, with the groups and masks that index it.
+    mesh.groups.clear();
+    mesh.smoothing = None;
     mesh.faces = Vec::with_capacity(count);
     for _ in 0..count {
         let a = fields.u16("face vertex")?;
