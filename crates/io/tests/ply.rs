@@ -750,6 +750,16 @@ fn a_nan_coordinate_is_refused() {
 }
 
 #[test]
+fn a_word_where_a_number_belongs_is_refused() {
+    let text = format!("ply\nformat ascii 1.0\n{TRIANGLE_HEADER}end_header\n0 zero 0\n");
+    assert_refused(
+        text.as_bytes(),
+        ":11",
+        "vertex 0 has `zero` where a number was expected",
+    );
+}
+
+#[test]
 fn a_huge_list_count_is_refused() {
     let declarations = TRIANGLE_HEADER.replace("list uchar int", "list uint int");
     let mut ply = PlyWriter::new(Encoding::Little, &declarations);
