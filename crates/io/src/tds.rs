@@ -12,6 +12,8 @@
 //!   meet (see `smoothing`). A mesh without them has no normals.
 //! - Materials (0xAFFF) give a diffuse colour, transparency as alpha, and a texture map
 //!   located through the asset source; a texture that cannot be found is a warning.
+//! - Texture coordinates (0x4140) whose count differs from the vertex count are dropped
+//!   with a warning: the geometry is sound, and an untextured wall beats a missing one.
 //!
 //! **Vertices are used raw.** 3DS stores mesh vertices in the scene frame already, and
 //! most tools draw them as they are. The local matrix (0x4160) is read and checked but
