@@ -751,11 +751,12 @@ fn a_nan_coordinate_is_refused() {
 
 #[test]
 fn a_word_where_a_number_belongs_is_refused() {
-    let text = format!("ply\nformat ascii 1.0\n{TRIANGLE_HEADER}end_header\n0 zero 0\n");
+    let body = "0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n";
+    let text = format!("ply\nformat ascii 1.0\n{TRIANGLE_HEADER}end_header\n{body}");
     assert_refused(
         text.as_bytes(),
         ":11",
-        "vertex 0 has `zero` where a number was expected",
+        "vertex 1 has `zero` where a number was expected",
     );
 }
 
