@@ -101,8 +101,9 @@ impl Scene {
         for (i, object) in self.objects.iter().enumerate() {
             object.mesh.validate().map_err(|e| (i, e))?;
             let bounds = object.world_aabb();
-            if !object.transform.is_finite() || !(bounds.min.is_finite() && bounds.max.is_finite())
-            {
+            let bounds_finite =
+                bounds.is_empty() || (bounds.min.is_finite() && bounds.max.is_finite());
+            if !(object.transform.is_finite() && bounds_finite) {
                 return Err((i, MeshError::TransformNotFinite));
             }
             let material_count = self.materials.len();
@@ -116,5 +117,22 @@ impl Scene {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_object_without_geometry_is_valid_but_an_infinite_transform_is_not() {
+        let mut scene = Scene {
+            objects: vec![Object::default()],
+            ..Scene::default()
+        };
+        scene.objects[0].transform = Mat4::IDENTITY;
+        assert_eq!(scene.validate(), Ok(()));
+        scene.objects[0].transform.w_axis.x = f32::INFINITY;
+        assert_eq!(scene.validate(), Err((0, MeshError::TransformNotFinite)));
     }
 }
