@@ -1,0 +1,1 @@
+//! Placeholder: the demo campus generator is being written.

@@ -1,0 +1,1 @@
+//! Placeholder: the site server is being written.
