@@ -1,0 +1,187 @@
+use glam::Vec3;
+
+use crate::Aabb;
+
+/// A triangle by its three corners, counter-clockwise seen from the front.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Triangle {
+    /// First corner (V0 in the paper's eq. 7–10).
+    pub a: Vec3,
+    /// Second corner (V1).
+    pub b: Vec3,
+    /// Third corner (V2).
+    pub c: Vec3,
+}
+
+impl Triangle {
+    /// The triangle with the given corners.
+    #[inline]
+    #[must_use]
+    pub const fn new(a: Vec3, b: Vec3, c: Vec3) -> Self {
+        Triangle { a, b, c }
+    }
+
+    /// `(b − a) × (c − a)`: front-facing normal, twice the area long.
+    #[inline]
+    #[must_use]
+    pub fn scaled_normal(&self) -> Vec3 {
+        (self.b - self.a).cross(self.c - self.a)
+    }
+
+    /// Unit front-facing normal; `None` for a degenerate triangle.
+    #[inline]
+    #[must_use]
+    pub fn normal(&self) -> Option<Vec3> {
+        self.scaled_normal().try_normalize()
+    }
+
+    /// Area.
+    #[inline]
+    #[must_use]
+    pub fn area(&self) -> f32 {
+        0.5 * self.scaled_normal().length()
+    }
+
+    /// The smallest box containing the triangle.
+    #[inline]
+    #[must_use]
+    pub fn aabb(&self) -> Aabb {
+        Aabb::new(
+            self.a.min(self.b).min(self.c),
+            self.a.max(self.b).max(self.c),
+        )
+    }
+
+    /// Centroid.
+    #[inline]
+    #[must_use]
+    pub fn centroid(&self) -> Vec3 {
+        (self.a + self.b + self.c) / 3.0
+    }
+
+    /// The point of the triangle closest to `p` (Ericson, *Real-Time Collision
+    /// Detection* §5.1.5: Voronoi regions of corners, then edges, then the face).
+    #[must_use]
+    pub fn closest_point(&self, p: Vec3) -> Vec3 {
+        let (a, b, c) = (self.a, self.b, self.c);
+        let ab = b - a;
+        let ac = c - a;
+        let ap = p - a;
+        let d1 = ab.dot(ap);
+        let d2 = ac.dot(ap);
+        if d1 <= 0.0 && d2 <= 0.0 {
+            return a;
+        }
+        let bp = p - b;
+        let d3 = ab.dot(bp);
+        let d4 = ac.dot(bp);
+        if d3 >= 0.0 && d4 <= d3 {
+            return b;
+        }
+        let vc = d1 * d4 - d3 * d2;
+        if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+            let v = d1 / (d1 - d3);
+            return a + ab * v;
+        }
+        let cp = p - c;
+        let d5 = ab.dot(cp);
+        let d6 = ac.dot(cp);
+        if d6 >= 0.0 && d5 <= d6 {
+            return c;
+        }
+        let vb = d5 * d2 - d1 * d6;
+        if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+            let w = d2 / (d2 - d6);
+            return a + ac * w;
+        }
+        let va = d3 * d6 - d5 * d4;
+        if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+            let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+            return b + (c - b) * w;
+        }
+        let sum = va + vb + vc;
+        if sum <= 0.0 {
+            // Degenerate (zero-area) triangle that no region claimed: fall back to the
+            // nearest corner, which is within the triangle's extent of the answer.
+            return [a, b, c]
+                .into_iter()
+                .min_by(|x, y| x.distance_squared(p).total_cmp(&y.distance_squared(p)))
+                .unwrap_or(a);
+        }
+        let denom = 1.0 / sum;
+        let v = vb * denom;
+        let w = vc * denom;
+        a + ab * v + ac * w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    //  c (0,1)
+    //  | \
+    //  a--b (1,0)      in the z = 0 plane
+    fn unit() -> Triangle {
+        Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y)
+    }
+
+    #[test]
+    fn normal_area_and_box() {
+        let t = unit();
+        assert_eq!(t.normal(), Some(Vec3::Z));
+        assert_eq!(t.area(), 0.5);
+        assert_eq!(t.aabb(), Aabb::new(Vec3::ZERO, Vec3::new(1.0, 1.0, 0.0)));
+        assert!(Triangle::new(Vec3::ZERO, Vec3::X, Vec3::X * 2.0)
+            .normal()
+            .is_none());
+    }
+
+    #[test]
+    fn closest_point_in_each_region() {
+        let t = unit();
+        let face = t.closest_point(Vec3::new(0.2, 0.2, 5.0));
+        assert!((face - Vec3::new(0.2, 0.2, 0.0)).length() < 1e-6);
+        assert_eq!(t.closest_point(Vec3::new(-1.0, -1.0, 0.0)), Vec3::ZERO);
+        assert_eq!(t.closest_point(Vec3::new(3.0, -1.0, 0.0)), Vec3::X);
+        assert_eq!(t.closest_point(Vec3::new(-1.0, 3.0, 0.0)), Vec3::Y);
+        assert_eq!(
+            t.closest_point(Vec3::new(0.5, -2.0, 1.0)),
+            Vec3::new(0.5, 0.0, 0.0)
+        );
+        assert_eq!(
+            t.closest_point(Vec3::new(-2.0, 0.5, 1.0)),
+            Vec3::new(0.0, 0.5, 0.0)
+        );
+        let hyp = t.closest_point(Vec3::new(1.0, 1.0, 0.0));
+        assert!((hyp - Vec3::new(0.5, 0.5, 0.0)).length() < 1e-6);
+    }
+
+    #[test]
+    fn closest_point_is_never_farther_than_samples() {
+        // Seeded comparison against dense barycentric sampling.
+        let mut state = 0x9e37_79b9_u32;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            (state as f32 / u32::MAX as f32) * 4.0 - 2.0
+        };
+        for _ in 0..200 {
+            let t = Triangle::new(
+                Vec3::new(next(), next(), next()),
+                Vec3::new(next(), next(), next()),
+                Vec3::new(next(), next(), next()),
+            );
+            let p = Vec3::new(next(), next(), next());
+            let best = t.closest_point(p).distance(p);
+            for i in 0..=20 {
+                for j in 0..=(20 - i) {
+                    let (u, v) = (i as f32 / 20.0, j as f32 / 20.0);
+                    let q = t.a + (t.b - t.a) * u + (t.c - t.a) * v;
+                    assert!(best <= q.distance(p) + 1e-4);
+                }
+            }
+        }
+    }
+}
