@@ -1,22 +1,13 @@
 //! The OBJ loader against the shared real models and against every class of bad input.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
+mod common;
+
+use common::{shared, TempDir};
 use meshwalk_geom::Vec3;
 use meshwalk_io::{load, load_bytes, Format, LoadOptions, NoAssets};
 use meshwalk_mesh::{TextureSource, UpAxis};
-
-fn shared(relative: &str) -> Option<PathBuf> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared")
-        .join(relative);
-    if path.exists() {
-        Some(path)
-    } else {
-        eprintln!("skipping: {} not found", path.display());
-        None
-    }
-}
 
 fn parse(text: &str) -> Result<meshwalk_io::Loaded, meshwalk_io::LoadError> {
     load_bytes(
@@ -30,24 +21,6 @@ fn parse(text: &str) -> Result<meshwalk_io::Loaded, meshwalk_io::LoadError> {
 
 fn error(text: &str) -> String {
     parse(text).expect_err("must be rejected").to_string()
-}
-
-/// A temporary folder removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> Self {
-        let path = std::env::temp_dir().join(format!("meshwalk-obj-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&path);
-        std::fs::create_dir_all(&path).unwrap();
-        TempDir(path)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
 }
 
 struct Expected {
