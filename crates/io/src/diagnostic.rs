@@ -65,5 +65,31 @@ impl fmt::Display for Diagnostic {
 
 impl std::error::Error for Diagnostic {}
 
+/// A problem found by a parser that works without a [`crate::Context`] at hand: located,
+/// but not yet tied to the file's name (which `Context::fail` adds).
+#[derive(Debug)]
+pub(crate) struct Fault {
+    pub location: Location,
+    pub message: String,
+}
+
+impl Fault {
+    pub fn new(location: Location, message: impl Into<String>) -> Self {
+        Fault {
+            location,
+            message: message.into(),
+        }
+    }
+
+    /// Names the item a fault happened in; item-level messages are predicates, so this
+    /// reads `face 3 uses vertex 77 but there are 40 vertices`.
+    pub fn in_item(self, element: &str, item: u64) -> Fault {
+        Fault {
+            location: self.location,
+            message: format!("{element} {item} {}", self.message),
+        }
+    }
+}
+
 /// Why a model failed to load.
 pub type LoadError = Diagnostic;

@@ -185,6 +185,11 @@ impl Context<'_> {
         Diagnostic::new(self.path, location, message)
     }
 
+    /// The diagnostic for a parser's fault in the file being loaded.
+    pub fn fail(&self, fault: diagnostic::Fault) -> Diagnostic {
+        self.error(fault.location, fault.message)
+    }
+
     /// Records a warning at `location` of the file being loaded.
     pub fn warn(&mut self, location: Location, message: impl Into<String>) {
         let warning = self.error(location, message);

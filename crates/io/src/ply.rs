@@ -45,12 +45,11 @@ pub(crate) fn parse(bytes: &[u8], context: &mut Context) -> Built {
             }
         }
     });
-    let (geometry, leftover) = parsed.map_err(|f| context.error(f.location, f.message))?;
+    let (geometry, leftover) = parsed.map_err(|f| context.fail(f))?;
     if let Some(location) = leftover {
         context.warn(location, "data after the last element is ignored");
     }
-    into_builder(geometry, object_name(context.path))
-        .map_err(|f| context.error(f.location, f.message))
+    into_builder(geometry, object_name(context.path)).map_err(|f| context.fail(f))
 }
 
 fn object_name(path: &Path) -> String {

@@ -45,7 +45,7 @@ const MATERIAL: u16 = 0xAFFF;
 const OBJECT: u16 = 0x4000;
 
 pub(crate) fn parse(bytes: &[u8], context: &mut Context) -> Built {
-    read_file(bytes, context).map_err(|fault| context.error(fault.location, fault.message))
+    read_file(bytes, context).map_err(|fault| context.fail(fault))
 }
 
 fn read_file(bytes: &[u8], context: &mut Context) -> Read<SceneBuilder> {

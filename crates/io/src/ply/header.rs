@@ -1,30 +1,7 @@
-//! The PLY header (value types, elements, properties) and the `Fault` every stage reports.
+//! The PLY header: value types, elements, properties.
 
+pub(super) use crate::diagnostic::Fault;
 use crate::Location;
-
-/// A problem found while reading, before it is given the file's name.
-pub(super) struct Fault {
-    pub(super) location: Location,
-    pub(super) message: String,
-}
-
-impl Fault {
-    pub(super) fn new(location: Location, message: impl Into<String>) -> Self {
-        Fault {
-            location,
-            message: message.into(),
-        }
-    }
-
-    /// Names the item a fault happened in; item-level messages are predicates, so this
-    /// reads `face 3 uses vertex 77 but there are 40 vertices`.
-    pub(super) fn in_item(self, element: &str, item: u64) -> Fault {
-        Fault {
-            location: self.location,
-            message: format!("{element} {item} {}", self.message),
-        }
-    }
-}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum ByteOrder {

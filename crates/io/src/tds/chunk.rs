@@ -5,17 +5,11 @@
 //! check every length against what is left before using it, so the parsers above them
 //! cannot read out of bounds or reserve memory that the file does not back.
 
+pub(super) use crate::diagnostic::Fault;
 use crate::Location;
 
 /// Size of a chunk header: u16 id, u32 length.
 pub(super) const HEADER_BYTES: usize = 6;
-
-/// A problem found while reading, located but not yet tied to the file's name.
-#[derive(Debug)]
-pub(super) struct Fault {
-    pub location: Location,
-    pub message: String,
-}
 
 pub(super) type Read<T> = Result<T, Fault>;
 
