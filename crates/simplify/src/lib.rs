@@ -1,1 +1,302 @@
-//! Placeholder: the simplifier is being written.
+//! meshwalk's mesh simplifier: quadric-error-metric half-edge collapse with feature-edge
+//! weighting (the paper's §2; Garland & Heckbert 1997, Hoppe 1996 for the half-edge
+//! variant, Dey et al. 1999 for the link condition).
+//!
+//! ```
+//! use meshwalk_geom::Vec3;
+//! use meshwalk_mesh::{IndexedMesh, MaterialRange};
+//! use meshwalk_simplify::{simplify, SimplifyOptions, Target};
+//!
+//! // A flat 3 × 3 grid of quads: every inner vertex can go at no cost.
+//! let mut mesh = IndexedMesh::default();
+//! for y in 0..4 {
+//!     for x in 0..4 {
+//!         mesh.positions.push(Vec3::new(x as f32, y as f32, 0.0));
+//!     }
+//! }
+//! for y in 0..3 {
+//!     for x in 0..3 {
+//!         let i = y * 4 + x;
+//!         mesh.indices.extend([i, i + 1, i + 5, i, i + 5, i + 4]);
+//!     }
+//! }
+//! mesh.material_ranges = vec![MaterialRange { material: 0, first_triangle: 0, triangle_count: 18 }];
+//!
+//! let options = SimplifyOptions { target: Target::Triangles(2), ..SimplifyOptions::default() };
+//! let result = simplify(&mesh, &options).unwrap();
+//! assert!(result.target_reached);
+//! assert_eq!(result.triangles, 2);
+//! assert!(result.error < 1e-6);
+//! ```
+//!
+//! Modules, one algorithm each: `weld` (position-welded working topology), `quadric`
+//! (plane quadrics, eq. 1–5), `classify` (feature edges and vertex kinds), `collapse`
+//! (the priority queue, safety tests and the collapse itself).
+
+mod classify;
+mod collapse;
+mod quadric;
+mod weld;
+
+use meshwalk_mesh::{IndexedMesh, MaterialRange, MeshError};
+
+/// Default crease angle. Fandisk, the CAD part made to test this, has its sharp edges
+/// between ~40° and 90°; the smooth scans (bunny, rocker arm) have fewer than 0.2 % of
+/// their edges above 40°, mostly scanner noise, which a crease would only freeze.
+pub const DEFAULT_CREASE_ANGLE_DEG: f32 = 40.0;
+
+/// Default W_a (the paper's contour weight). Large enough that a feature vertex moves
+/// only once the smooth regions around it cost several times as much; not so large that
+/// features block any simplification near them.
+pub const DEFAULT_FEATURE_WEIGHT: f32 = 10.0;
+
+/// When to stop collapsing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Target {
+    /// Keep this fraction (0..=1) of the input's triangles.
+    Ratio(f32),
+    /// Keep at most this many triangles.
+    Triangles(usize),
+    /// Collapse while the error stays within this fraction of the bbox diagonal
+    /// (see [`Simplified::error`]).
+    MaxError(f32),
+}
+
+/// Where the kept vertex of a collapse goes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Placement {
+    /// Half-edge collapse (the paper's choice): onto one of the two endpoints, so the
+    /// result indexes a subset of the input vertices with their attributes unchanged.
+    /// (Full collapse to the quadric's minimiser, eq. 5, is to come as `Optimal`.)
+    #[default]
+    Endpoint,
+}
+
+/// How to simplify.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimplifyOptions {
+    /// When to stop.
+    pub target: Target,
+    /// Where the kept vertex goes.
+    pub placement: Placement,
+    /// W_a ≥ 1: the cost multiplier for a collapse that moves a feature vertex (one on a
+    /// boundary, crease, material boundary or UV / normal seam).
+    pub feature_weight: f32,
+    /// Edges whose faces meet at a dihedral angle above this (degrees, 0..=180) are
+    /// creases.
+    pub crease_angle_deg: f32,
+    /// Whether UV / normal seams must stay closed (the default): every attribute copy of
+    /// a moved vertex must move with a matching copy of its target. `false` lets a copy
+    /// take the attributes of the collapse's own chart — geometry stays closed but the
+    /// texture layout may tear; for meshes that are nearly all seams (per-face UVs or
+    /// normals), which otherwise cannot simplify at all.
+    pub keep_seams: bool,
+}
+
+impl Default for SimplifyOptions {
+    fn default() -> Self {
+        SimplifyOptions {
+            target: Target::Ratio(0.5),
+            placement: Placement::Endpoint,
+            feature_weight: DEFAULT_FEATURE_WEIGHT,
+            crease_angle_deg: DEFAULT_CREASE_ANGLE_DEG,
+            keep_seams: true,
+        }
+    }
+}
+
+/// Why the simplifier stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stop {
+    /// The triangle target was met.
+    TargetReached,
+    /// The next collapse would have exceeded [`Target::MaxError`].
+    ErrorBound,
+    /// Every remaining collapse would flip or degenerate a face, tear a seam or break
+    /// manifoldness: this is as close to the target as the rules allow.
+    NoValidCollapse,
+}
+
+/// The simplified mesh and what it cost.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Simplified {
+    /// The result: the surviving triangles in input order (so material ranges keep their
+    /// order), over the input vertices they use (in input order). Endpoint placement
+    /// leaves every attribute of those vertices as it was.
+    pub mesh: IndexedMesh,
+    /// For each vertex of `mesh`, the input vertex it is.
+    pub vertex_origin: Vec<u32>,
+    /// Triangles in `mesh`.
+    pub triangles: usize,
+    /// The error reached, as a fraction of the input's bbox diagonal: the square root of
+    /// the largest quadric cost among the collapses done, where a cost is the
+    /// area-weighted mean squared distance from the kept position to the planes of the
+    /// faces merged into both endpoints (feature weight not applied). 0 when nothing
+    /// collapsed or everything collapsed within planes.
+    pub error: f32,
+    /// Whether the target was met: the triangle count for [`Target::Ratio`] and
+    /// [`Target::Triangles`]; always true for [`Target::MaxError`], whose bound holds.
+    pub target_reached: bool,
+    /// Why it stopped.
+    pub stop: Stop,
+}
+
+/// Bad input to [`simplify`].
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SimplifyError {
+    /// The mesh breaks an [`IndexedMesh`] invariant.
+    #[error("invalid mesh: {0}")]
+    InvalidMesh(#[from] MeshError),
+    /// An option is out of its range.
+    #[error("{name} is {value}, expected {expected}")]
+    InvalidOption {
+        /// The option.
+        name: &'static str,
+        /// Its value.
+        value: f32,
+        /// Its valid range.
+        expected: &'static str,
+    },
+}
+
+fn check(
+    name: &'static str,
+    value: f32,
+    ok: bool,
+    expected: &'static str,
+) -> Result<(), SimplifyError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(SimplifyError::InvalidOption {
+            name,
+            value,
+            expected,
+        })
+    }
+}
+
+/// Simplifies `mesh` by greedy half-edge collapses in order of quadric error.
+///
+/// The result never contains a NaN, a flipped or new degenerate face, a new boundary or
+/// a new non-manifold edge; a watertight input stays watertight; the output depends on
+/// nothing but the input.
+pub fn simplify(
+    mesh: &IndexedMesh,
+    options: &SimplifyOptions,
+) -> Result<Simplified, SimplifyError> {
+    mesh.validate()?;
+    check(
+        "feature weight",
+        options.feature_weight,
+        options.feature_weight >= 1.0 && options.feature_weight.is_finite(),
+        "a finite number ≥ 1",
+    )?;
+    check(
+        "crease angle",
+        options.crease_angle_deg,
+        (0.0..=180.0).contains(&options.crease_angle_deg),
+        "degrees in 0..=180",
+    )?;
+    let input_triangles = mesh.triangle_count();
+    let (target_triangles, max_error) = match options.target {
+        Target::Ratio(r) => {
+            check("ratio", r, (0.0..=1.0).contains(&r), "0..=1")?;
+            (
+                (f64::from(r) * input_triangles as f64).round() as usize,
+                f64::INFINITY,
+            )
+        }
+        Target::Triangles(n) => (n, f64::INFINITY),
+        Target::MaxError(e) => {
+            check(
+                "max error",
+                e,
+                e >= 0.0 && e.is_finite(),
+                "a finite number ≥ 0",
+            )?;
+            (0, f64::from(e))
+        }
+    };
+
+    let topology = weld::Topology::new(mesh);
+    let settings = collapse::Settings {
+        target_triangles,
+        max_cost: max_error * max_error,
+        feature_weight: f64::from(options.feature_weight),
+        crease_cos: f64::from(options.crease_angle_deg).to_radians().cos(),
+        keep_seams: options.keep_seams,
+    };
+    let outcome = collapse::Engine::new(topology, &settings).run(&settings);
+
+    let topo = &outcome.topology;
+    let mut new_index = vec![u32::MAX; mesh.vertex_count()];
+    let mut used: Vec<u32> = Vec::new();
+    for (t, &live) in outcome.live_triangle.iter().enumerate() {
+        if live {
+            for &v in &topo.corner_attribute[3 * t..3 * t + 3] {
+                new_index[v as usize] = 0;
+            }
+        }
+    }
+    for (v, slot) in new_index.iter_mut().enumerate() {
+        if *slot == 0 {
+            *slot = used.len() as u32;
+            used.push(v as u32);
+        }
+    }
+    let mut indices = Vec::with_capacity(3 * outcome.live_triangles);
+    let mut kept_per_source = vec![false; input_triangles];
+    for (t, &live) in outcome.live_triangle.iter().enumerate() {
+        if live {
+            indices.extend(
+                topo.corner_attribute[3 * t..3 * t + 3]
+                    .iter()
+                    .map(|&v| new_index[v as usize]),
+            );
+            kept_per_source[topo.source_triangle[t] as usize] = true;
+        }
+    }
+    let mut material_ranges = Vec::new();
+    let mut first_triangle = 0;
+    for range in &mesh.material_ranges {
+        let first = range.first_triangle as usize;
+        let count = kept_per_source[first..first + range.triangle_count as usize]
+            .iter()
+            .filter(|&&k| k)
+            .count() as u32;
+        if count > 0 {
+            material_ranges.push(MaterialRange {
+                material: range.material,
+                first_triangle,
+                triangle_count: count,
+            });
+            first_triangle += count;
+        }
+    }
+    let simplified = IndexedMesh {
+        positions: pick(&mesh.positions, &used),
+        normals: mesh.normals.as_deref().map(|n| pick(n, &used)),
+        uvs: mesh.uvs.as_deref().map(|uv| pick(uv, &used)),
+        indices,
+        material_ranges,
+    };
+    let triangles = simplified.triangle_count();
+    let error = outcome.max_cost.sqrt() as f32;
+    Ok(Simplified {
+        mesh: simplified,
+        vertex_origin: used,
+        triangles,
+        error: if error.is_finite() { error } else { f32::MAX },
+        target_reached: match options.target {
+            Target::MaxError(_) => true,
+            _ => triangles <= target_triangles,
+        },
+        stop: outcome.stop,
+    })
+}
+
+fn pick<T: Copy>(values: &[T], used: &[u32]) -> Vec<T> {
+    used.iter().map(|&v| values[v as usize]).collect()
+}

@@ -1,0 +1,417 @@
+//! One property per test, on meshes small enough to draw.
+
+mod common;
+
+use common::{cube, face_normal, grid, one_material, planar_uvs, sphere};
+use meshwalk_geom::{Vec2, Vec3};
+use meshwalk_mesh::{topology_stats, IndexedMesh, MaterialRange};
+use meshwalk_simplify::{simplify, SimplifyError, SimplifyOptions, Stop, Target};
+
+fn run(mesh: &IndexedMesh, target: Target) -> meshwalk_simplify::Simplified {
+    let options = SimplifyOptions {
+        target,
+        ..SimplifyOptions::default()
+    };
+    let result = simplify(mesh, &options).unwrap();
+    result.mesh.validate().unwrap();
+    assert!(result.error.is_finite());
+    result
+}
+
+fn origins(result: &meshwalk_simplify::Simplified) -> Vec<u32> {
+    result.vertex_origin.clone()
+}
+
+/// A flat 3 × 3 grid keeps only its corners, at no error:
+///
+/// ```text
+///  12 ── 13 ── 14 ── 15          12 ──────────── 15
+///   │ ╱  │ ╱  │ ╱  │             │           ╱  │
+///   8 ── 9 ── 10 ── 11           │       ╱      │
+///   │ ╱  │ ╱  │ ╱  │     ──▶     │   ╱          │
+///   4 ── 5 ── 6 ── 7             │╱             │
+///   │ ╱  │ ╱  │ ╱  │             0 ──────────── 3
+///   0 ── 1 ── 2 ── 3
+/// ```
+#[test]
+fn flat_grid_collapses_to_its_corners_at_zero_error() {
+    let result = run(&grid(3, 3), Target::Triangles(2));
+    assert_eq!(result.triangles, 2);
+    assert_eq!(result.stop, Stop::TargetReached);
+    assert_eq!(origins(&result), [0, 3, 12, 15]);
+    assert!(result.error < 1e-6, "{}", result.error);
+    for t in 0..2 {
+        assert!(face_normal(&result.mesh, t).z > 0.0);
+    }
+}
+
+#[test]
+fn flat_grid_within_a_tiny_error_bound_also_goes_to_its_corners() {
+    let result = run(&grid(4, 4), Target::MaxError(1e-5));
+    assert_eq!(result.triangles, 2);
+    assert_eq!(origins(&result), [0, 4, 20, 24]);
+    assert!(result.target_reached);
+}
+
+/// A cube with 2 × 2 quads per face: face centres and crease midpoints go at no cost,
+/// the 8 corners (three creases meet) stay until a target forces them.
+#[test]
+fn cube_keeps_its_eight_corners() {
+    let mesh = cube(2);
+    assert_eq!(mesh.triangle_count(), 48);
+    let result = run(&mesh, Target::MaxError(1e-4));
+    assert_eq!(result.triangles, 12);
+    assert_eq!(result.stop, Stop::ErrorBound);
+    let mut corners: Vec<[u32; 3]> = result
+        .mesh
+        .positions
+        .iter()
+        .map(|p| p.to_array().map(|c| c as u32))
+        .collect();
+    corners.sort_unstable();
+    corners.dedup();
+    assert_eq!(corners.len(), 8);
+    assert!(result
+        .mesh
+        .positions
+        .iter()
+        .all(|p| p.to_array().iter().all(|&c| c == 0.0 || c == 1.0)));
+    assert!(result.error < 1e-6);
+    let stats = topology_stats(&result.mesh);
+    assert_eq!((stats.boundary_edges, stats.non_manifold_edges), (0, 0));
+}
+
+#[test]
+fn a_forced_cube_goes_below_twelve_triangles_and_stays_closed() {
+    let result = run(&cube(2), Target::Triangles(4));
+    assert!(result.triangles < 12, "{}", result.triangles);
+    assert!(result.error > 0.0);
+    let stats = topology_stats(&result.mesh);
+    assert_eq!((stats.boundary_edges, stats.non_manifold_edges), (0, 0));
+    if !result.target_reached {
+        assert_eq!(result.stop, Stop::NoValidCollapse);
+    }
+}
+
+/// A grid with a bump in the middle: the outline stays the square — border vertices
+/// only slide along the border, the corners stay.
+///
+/// ```text
+///   20 ─ 21 ─ 22 ─ 23 ─ 24
+///    │ ╱  │ ╱  │ ╱  │ ╱  │
+///   15 ─ 16 ─ 17 ─ 18 ─ 19
+///    │ ╱  │ ╱  │ ╱  │ ╱  │        12 is lifted to z = 1
+///   10 ─ 11 ─ 12 ─ 13 ─ 14
+///    │ ╱  │ ╱  │ ╱  │ ╱  │
+///    5 ─  6 ─  7 ─  8 ─  9
+///    │ ╱  │ ╱  │ ╱  │ ╱  │
+///    0 ─  1 ─  2 ─  3 ─  4
+/// ```
+#[test]
+fn boundary_square_keeps_its_border() {
+    let mut mesh = grid(4, 4);
+    mesh.positions[12].z = 1.0;
+    let result = run(&mesh, Target::MaxError(1e-3));
+    assert!(result.triangles < 32);
+    let origin = origins(&result);
+    for corner in [0, 4, 20, 24] {
+        assert!(origin.contains(&corner), "corner {corner} lost: {origin:?}");
+    }
+    assert!(origin.contains(&12), "the bump went");
+    let mut edges = std::collections::BTreeMap::new();
+    for [a, b, c] in result.mesh.triangles() {
+        for (x, y) in [(a, b), (b, c), (c, a)] {
+            *edges.entry((x.min(y), x.max(y))).or_insert(0) += 1;
+        }
+    }
+    let mut perimeter = 0.0;
+    for (&(a, b), &count) in &edges {
+        if count == 1 {
+            let (pa, pb) = (
+                result.mesh.positions[a as usize],
+                result.mesh.positions[b as usize],
+            );
+            assert!(
+                (pa.x == pb.x && (pa.x == 0.0 || pa.x == 4.0))
+                    || (pa.y == pb.y && (pa.y == 0.0 || pa.y == 4.0)),
+                "border edge {pa} – {pb} is off the square"
+            );
+            perimeter += (pb - pa).length();
+        }
+    }
+    assert_eq!(perimeter, 16.0);
+}
+
+/// Two UV charts meeting along x = 2; the seam vertices are split (L and R copies):
+///
+/// ```text
+///   10 ── 11 ── 12L|12R ── 13 ── 14        chart L: u = x / 10
+///    │ ╱  │ ╱   │     │ ╱  │ ╱  │          chart R: u = 0.5 + x / 10
+///    5 ──  6 ──  7L|7R ──  8 ──  9
+///    │ ╱  │ ╱   │     │ ╱  │ ╱  │
+///    0 ──  1 ──  2L|2R ──  3 ──  4
+/// ```
+///
+/// Everything collapses but each side's rectangle (2L, 12L, 2R = 15, 12R = 17); no triangle mixes the charts and the
+/// seam stays closed by position.
+#[test]
+fn a_seam_between_two_uv_charts_stays_consistent_on_both_sides() {
+    let mut mesh = grid(4, 2);
+    planar_uvs(&mut mesh);
+    let uvs = mesh.uvs.as_mut().unwrap();
+    for (uv, p) in uvs.iter_mut().zip(&mesh.positions) {
+        if p.x > 2.0 {
+            uv.x += 0.5;
+        }
+    }
+    let mut right_copy = std::collections::BTreeMap::new();
+    for v in [2u32, 7, 12] {
+        let p = mesh.positions[v as usize];
+        right_copy.insert(v, mesh.positions.len() as u32);
+        mesh.positions.push(p);
+        uvs.push(Vec2::new(0.5 + p.x / 10.0, p.y / 10.0));
+    }
+    // Right-chart triangles (x ≥ 2) use the R copies.
+    for t in 0..mesh.triangle_count() {
+        let corners = mesh.triangle(t);
+        let right = corners.iter().any(|&i| mesh.positions[i as usize].x > 2.0);
+        if right {
+            for k in 0..3 {
+                if let Some(&r) = right_copy.get(&mesh.indices[3 * t + k]) {
+                    mesh.indices[3 * t + k] = r;
+                }
+            }
+        }
+    }
+    let chart = |v: u32, mesh: &IndexedMesh| mesh.uvs.as_ref().unwrap()[v as usize].x >= 0.5;
+    let before = topology_stats(&mesh);
+    let result = run(&mesh, Target::MaxError(1e-4));
+    assert_eq!(result.triangles, 4);
+    assert_eq!(result.stop, Stop::ErrorBound);
+    for t in result.mesh.triangles() {
+        let sides: Vec<bool> = t.iter().map(|&v| chart(v, &result.mesh)).collect();
+        assert!(sides.iter().all(|&s| s == sides[0]), "mixed charts: {t:?}");
+    }
+    let mut kept = origins(&result);
+    kept.sort_unstable();
+    assert_eq!(kept, [0, 2, 4, 10, 12, 14, 15, 17]);
+    let after = topology_stats(&result.mesh);
+    assert_eq!(after.non_manifold_edges, 0);
+    assert_eq!(before.boundary_edges, 12);
+    assert_eq!(after.boundary_edges, 6, "the seam opened");
+}
+
+/// Two materials side by side on a flat grid: the material border is a feature, so
+/// each half keeps its own rectangle and the ranges stay in order.
+///
+/// ```text
+///   8 ── 9 ── 10 ── 11          material 0: x < 2, material 1: x > 2 ... as ranges
+///   │ ╱  │ ╱  ║ ╱  │
+///   4 ── 5 ── 6 ── 7 ...
+/// ```
+#[test]
+fn a_material_border_on_a_flat_grid_is_kept() {
+    // Triangles sorted so that the left half (x < 2) comes first: one range each.
+    let base = grid(4, 2);
+    let mut left = Vec::new();
+    let mut right = Vec::new();
+    for t in base.triangles() {
+        let cx: f32 = t.iter().map(|&v| base.positions[v as usize].x).sum::<f32>() / 3.0;
+        if cx < 2.0 {
+            left.extend(t)
+        } else {
+            right.extend(t)
+        }
+    }
+    let (nl, nr) = (left.len() as u32 / 3, right.len() as u32 / 3);
+    let mesh = IndexedMesh {
+        indices: [left, right].concat(),
+        material_ranges: vec![
+            MaterialRange {
+                material: 0,
+                first_triangle: 0,
+                triangle_count: nl,
+            },
+            MaterialRange {
+                material: 1,
+                first_triangle: nl,
+                triangle_count: nr,
+            },
+        ],
+        ..base
+    };
+    let result = run(&mesh, Target::MaxError(1e-4));
+    assert_eq!(result.triangles, 4);
+    assert_eq!(
+        result.mesh.material_ranges,
+        [
+            MaterialRange {
+                material: 0,
+                first_triangle: 0,
+                triangle_count: 2
+            },
+            MaterialRange {
+                material: 1,
+                first_triangle: 2,
+                triangle_count: 2
+            },
+        ]
+    );
+    let mut kept = origins(&result);
+    kept.sort_unstable();
+    assert_eq!(kept, [0, 2, 4, 10, 12, 14]);
+}
+
+/// A closed sphere stays closed at every target, down to what the link condition allows.
+#[test]
+fn watertight_stays_watertight() {
+    let mesh = sphere(8, 12);
+    let stats = topology_stats(&mesh);
+    assert_eq!((stats.boundary_edges, stats.non_manifold_edges), (0, 0));
+    for t in 0..mesh.triangle_count() {
+        let [a, b, c] = mesh.triangle(t).map(|i| mesh.positions[i as usize]);
+        assert!(
+            face_normal(&mesh, t).dot(a + b + c) > 0.0,
+            "sphere faces outward"
+        );
+    }
+    for target in [100, 50, 20, 8, 4, 0] {
+        let result = run(&mesh, Target::Triangles(target));
+        let stats = topology_stats(&result.mesh);
+        assert_eq!(
+            (
+                stats.boundary_edges,
+                stats.non_manifold_edges,
+                stats.degenerate_triangles
+            ),
+            (0, 0, 0),
+            "at {target}"
+        );
+        assert!(result.triangles >= 4);
+    }
+}
+
+/// No face of a simplified sphere turns inward.
+#[test]
+fn no_face_flips_on_a_sphere() {
+    let result = run(&sphere(16, 24), Target::Triangles(20));
+    assert!(result.target_reached);
+    for t in 0..result.triangles {
+        let [a, b, c] = result
+            .mesh
+            .triangle(t)
+            .map(|i| result.mesh.positions[i as usize]);
+        assert!(
+            face_normal(&result.mesh, t).dot(a + b + c) > 0.0,
+            "triangle {t} flipped"
+        );
+    }
+}
+
+/// A star-shaped flat fan: pulling the centre onto a tip would fold the far triangles,
+/// so whatever collapses, every face still faces +z.
+///
+/// ```text
+///            1
+///       8   ╱ ╲   2
+///        ╲ ╱   ╲ ╱
+///     7 ── 0(centre) ── 3       tips 1,3,5,7 at radius 2, notches 2,4,6,8 at 0.5
+///        ╱ ╲   ╱ ╲
+///       6   ╲ ╱   4
+///            5
+/// ```
+#[test]
+fn a_flat_star_never_flips() {
+    let mut mesh = IndexedMesh::default();
+    mesh.positions.push(Vec3::ZERO);
+    for k in 0..8 {
+        let angle = std::f32::consts::TAU * k as f32 / 8.0;
+        let radius = if k % 2 == 0 { 2.0 } else { 0.5 };
+        mesh.positions
+            .push(Vec3::new(angle.cos(), angle.sin(), 0.0) * radius);
+    }
+    for k in 0..8 {
+        mesh.indices.extend([0, 1 + k, 1 + (k + 1) % 8]);
+    }
+    let mesh = one_material(mesh);
+    let result = run(&mesh, Target::Triangles(0));
+    assert!(result.triangles >= 1);
+    for t in 0..result.triangles {
+        assert!(face_normal(&result.mesh, t).z > 0.0, "triangle {t} flipped");
+    }
+}
+
+/// Degenerate input: a triangle with a repeated index, one with a repeated position, a
+/// zero-area sliver, an exact duplicate vertex and an unreferenced vertex.
+///
+/// ```text
+///   3 ──── 2          0 1 4   sliver: 4 lies on 0–1
+///   │    ╱ │          0 0 1   repeated index     (dropped)
+///   │  ╱   │          1 5 2   5 duplicates 1     (dropped: 1 and 5 share a position)
+///   0 ─4── 1          6       unreferenced
+/// ```
+#[test]
+fn degenerate_input_is_handled() {
+    let mut mesh = IndexedMesh {
+        positions: vec![
+            Vec3::ZERO,
+            Vec3::X,
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::Y,
+            Vec3::new(0.5, 0.0, 0.0),
+            Vec3::X,
+            Vec3::splat(9.0),
+        ],
+        indices: vec![0, 1, 2, 0, 2, 3, 0, 4, 1, 0, 0, 1, 1, 5, 2],
+        ..Default::default()
+    };
+    mesh = one_material(mesh);
+    let result = run(&mesh, Target::Triangles(0));
+    assert!(result.triangles <= 3);
+    assert!(result.mesh.positions.iter().all(|p| p.is_finite()));
+    assert!(!result.vertex_origin.contains(&6));
+    assert!(!result.vertex_origin.contains(&5));
+}
+
+#[test]
+fn an_empty_mesh_simplifies_to_itself() {
+    let result = run(&IndexedMesh::default(), Target::Ratio(0.5));
+    assert_eq!(result.triangles, 0);
+    assert!(result.target_reached);
+    assert_eq!(result.error, 0.0);
+}
+
+#[test]
+fn bad_options_are_refused() {
+    let options = SimplifyOptions {
+        target: Target::Ratio(1.5),
+        ..SimplifyOptions::default()
+    };
+    assert!(matches!(
+        simplify(&grid(1, 1), &options),
+        Err(SimplifyError::InvalidOption { name: "ratio", .. })
+    ));
+    let options = SimplifyOptions {
+        feature_weight: f32::NAN,
+        ..SimplifyOptions::default()
+    };
+    assert!(simplify(&grid(1, 1), &options).is_err());
+    let mut broken = grid(1, 1);
+    broken.indices.push(0);
+    assert!(matches!(
+        simplify(&broken, &SimplifyOptions::default()),
+        Err(SimplifyError::InvalidMesh(_))
+    ));
+}
+
+#[test]
+fn output_is_deterministic() {
+    let mut mesh = sphere(20, 30);
+    // Break the symmetry so that many costs differ only in the last bits.
+    for (i, p) in mesh.positions.iter_mut().enumerate() {
+        *p *= 1.0 + 0.01 * ((i * 7919 % 13) as f32 / 13.0);
+    }
+    let a = run(&mesh, Target::Ratio(0.2));
+    let b = run(&mesh, Target::Ratio(0.2));
+    assert_eq!(a, b);
+}
