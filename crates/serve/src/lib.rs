@@ -20,8 +20,9 @@
 //!     for url in urls_for(addr) {
 //!         println!("serving on {url}");
 //!     }
-//!     if let Some(lan) = urls_for(addr).get(1) {
-//!         print!("{}", qr_code(lan).unwrap());
+//!     // The first URL is loopback; the next, if any, is one a phone on the LAN can open.
+//!     if let Some(Ok(qr)) = urls_for(addr).get(1).map(|lan| qr_code(lan)) {
+//!         print!("{qr}");
 //!     }
 //! })?;
 //! # Ok::<(), meshwalk_serve::ServeError>(())
