@@ -43,6 +43,12 @@ const BORDER_PLANE_WEIGHT: f64 = 10.0;
 /// where more charts meet stays where it is.
 const MAX_COPIES: usize = 16;
 
+/// When a vertex's cheapest collapse is refused, this many of its next cheapest are
+/// tried before it waits for its neighbourhood to change. Refusals come in runs (a fan
+/// whose every collapse would flip), so trying all of a high-valence vertex's
+/// neighbours costs much and rarely finds one.
+const MAX_TRIES: usize = 8;
+
 #[derive(Clone, Copy)]
 struct Entry {
     key: f64,
@@ -112,7 +118,7 @@ pub(crate) struct Engine {
     /// Attribute copy of the removed vertex → copy of the kept one, for the collapse that
     /// the last successful [`Engine::valid`] checked.
     map: Vec<(u32, u32)>,
-    candidates: Vec<(f64, u32)>,
+    candidates: Vec<(f64, f64, u32)>,
     touched: Vec<u32>,
     feature_weight: f64,
     max_cost_done: f64,
@@ -212,14 +218,19 @@ impl Engine {
 
     /// Recomputes x's cheapest candidate over all its neighbours.
     fn evaluate(&mut self, x: u32) {
-        let (mut best, mut best_key) = (NONE, f64::INFINITY);
+        let (mut best, mut best_key, mut best_length) = (NONE, f64::INFINITY, f64::INFINITY);
+        let px = self.topo.position[x as usize];
         let mut c = self.topo.head[x as usize];
         while c != NONE {
             let (c1, c2) = Topology::others(c);
             for y in [self.topo.corner_vertex[c1], self.topo.corner_vertex[c2]] {
                 let (key, _) = self.cost(x, y);
-                if key < best_key || (key == best_key && y < best) {
-                    (best, best_key) = (y, key);
+                // Exact ties (flat regions cost 0 everywhere) go to the shortest edge:
+                // by vertex order, one vertex would swallow its whole flat
+                // neighbourhood into a fan that then refuses every further collapse.
+                let length = px.distance_squared(self.topo.position[y as usize]);
+                if key < best_key || (key == best_key && length < best_length) {
+                    (best, best_key, best_length) = (y, key, length);
                 }
             }
             c = self.topo.next[c as usize];
@@ -494,7 +505,6 @@ impl Engine {
                 self.collapse(x, y, raw);
                 continue;
             }
-            // The cheapest candidate is refused: find the cheapest one that is not.
             self.candidates.clear();
             let mut c = self.topo.head[x as usize];
             while c != NONE {
@@ -502,17 +512,22 @@ impl Engine {
                 for y in [self.topo.corner_vertex[c1], self.topo.corner_vertex[c2]] {
                     let (key, raw) = self.cost(x, y);
                     if raw <= settings.max_cost {
-                        self.candidates.push((key, y));
+                        let length = self.topo.position[x as usize]
+                            .distance_squared(self.topo.position[y as usize]);
+                        self.candidates.push((key, length, y));
                     }
                 }
                 c = self.topo.next[c as usize];
             }
-            self.candidates
-                .sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            self.candidates.dedup_by_key(|&mut (_, y)| y);
+            self.candidates.sort_unstable_by(|a, b| {
+                a.0.total_cmp(&b.0)
+                    .then(a.1.total_cmp(&b.1))
+                    .then(a.2.cmp(&b.2))
+            });
+            self.candidates.dedup_by_key(|&mut (_, _, y)| y);
             let mut found = None;
-            for i in 0..self.candidates.len() {
-                let (key, y) = self.candidates[i];
+            for i in 0..self.candidates.len().min(MAX_TRIES) {
+                let (key, _, y) = self.candidates[i];
                 if self.valid(x, y) {
                     found = Some((key, y));
                     break;
