@@ -23,11 +23,18 @@
 //! ```
 
 mod blob;
+mod bvh;
+pub mod city;
+mod collision;
+mod collision_blob;
 mod cull;
+mod grid;
 mod linear_octree;
 pub mod lod;
 mod octree;
+mod pick;
 
 pub use blob::BlobError;
+pub use collision::{BuildError, CollisionIndex, CollisionOptions, Hit, MeshInput};
 pub use linear_octree::{LinearNode, LinearOctree};
 pub use octree::{Octree, OctreeError, OctreeOptions, MAX_DEPTH};

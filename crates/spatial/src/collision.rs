@@ -1,0 +1,461 @@
+//! The collision index of the paper's §3.2 and the queries on it: the first hit along a
+//! walker's segment, whether a segment is blocked, and (in `pick`) picking.
+//!
+//! Built from full-detail geometry, never from a render LOD: a simplified wall may have
+//! a gap the walker would slip through.
+//!
+//! Two structures over the same triangles: the height-limited cell grid
+//! ([`grid`](crate::grid)), which answers a walker's short segments by visiting the
+//! few cells along them — the paper's point broad phase, the eye's cell found by
+//! arithmetic instead of 8 box tests — and a BVH over every triangle, which answers
+//! picking rays and any segment that leaves the grid's height band.
+
+use meshwalk_geom::{moller_trumbore, Aabb, Ray, Segment, Triangle, Vec3};
+use thiserror::Error;
+
+use crate::bvh::{self, BvhNode, SlabRay, MAX_BVH_DEPTH};
+use crate::grid::{Grid, GridWalk};
+
+/// One object's triangles, in world space.
+#[derive(Clone, Copy, Debug)]
+pub struct MeshInput<'a> {
+    /// World-space vertex positions.
+    pub positions: &'a [Vec3],
+    /// Three indices per triangle.
+    pub indices: &'a [u32],
+}
+
+/// How the collision index is built.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CollisionOptions {
+    /// H_p: the walker's eye height above its feet, metres.
+    pub eye_height_m: f32,
+    /// H_o: the height of the tallest obstacle the walker must collide with, metres.
+    pub obstacle_height_m: f32,
+    /// Edge of a collision cell in metres; `None` chooses from the triangle sizes.
+    pub cell_size_m: Option<f32>,
+}
+
+impl Default for CollisionOptions {
+    /// A 1.7 m eye and obstacles up to 2.5 m (a door lintel, a bus shelter roof).
+    fn default() -> Self {
+        CollisionOptions {
+            eye_height_m: 1.7,
+            obstacle_height_m: 2.5,
+            cell_size_m: None,
+        }
+    }
+}
+
+impl CollisionOptions {
+    /// H_r = max(H_p, H_o): cells exist only this far above each column's ground.
+    #[must_use]
+    pub fn height_limit_m(&self) -> f32 {
+        self.eye_height_m.max(self.obstacle_height_m)
+    }
+}
+
+/// Why a collision index could not be built.
+#[derive(Debug, Error, Clone, PartialEq, Eq)]
+pub enum BuildError {
+    /// An object's index count is not a multiple of three.
+    #[error("object {object}: {count} indices do not make whole triangles")]
+    NotTriangles {
+        /// Which object.
+        object: usize,
+        /// How many indices it has.
+        count: usize,
+    },
+    /// An index names a vertex the object does not have.
+    #[error("object {object}: index {index} is out of range")]
+    IndexOutOfRange {
+        /// Which object.
+        object: usize,
+        /// The bad index.
+        index: u32,
+    },
+    /// A vertex used by a triangle is NaN or infinite.
+    #[error("object {object}: a vertex is not finite")]
+    NonFiniteVertex {
+        /// Which object.
+        object: usize,
+    },
+    /// An option is out of range.
+    #[error("collision options out of range: {0}")]
+    BadOptions(&'static str),
+    /// More triangles than 32-bit ids.
+    #[error("too many triangles for 32-bit ids")]
+    TooManyTriangles,
+}
+
+/// What a query met.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// Index of the object in the build input.
+    pub object: u32,
+    /// Index of the triangle within its object.
+    pub triangle: u32,
+    /// The point met, world space.
+    pub point: Vec3,
+    /// Distance from the query's origin to `point`, metres.
+    pub distance: f32,
+    /// Unit normal of the triangle, turned towards the query's origin.
+    pub normal: Vec3,
+}
+
+/// The collision and picking index over a scene's full-detail triangles.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CollisionIndex {
+    pub(crate) bounds: Aabb,
+    pub(crate) height_limit: f32,
+    /// Triangles in BVH leaf order.
+    pub(crate) tris: Vec<[Vec3; 3]>,
+    /// Global input index (objects concatenated) of each triangle.
+    pub(crate) tri_ids: Vec<u32>,
+    /// Object `i` owns global triangles `object_starts[i] .. object_starts[i + 1]`.
+    pub(crate) object_starts: Vec<u32>,
+    pub(crate) bvh: Vec<BvhNode>,
+    pub(crate) grid: Grid,
+}
+
+/// Bounds grown by this fraction of their diagonal (and a millimetre) before clipping
+/// queries, so that triangles on the boundary are inside.
+const BOUNDS_MARGIN: f32 = 1e-4;
+
+impl CollisionIndex {
+    /// Indexes the triangles of `objects`; degenerate (zero-area) triangles are left
+    /// out, since nothing can collide with them.
+    pub fn build(
+        objects: &[MeshInput<'_>],
+        options: &CollisionOptions,
+    ) -> Result<Self, BuildError> {
+        let height_limit = options.height_limit_m();
+        if !(height_limit.is_finite() && height_limit > 0.0) {
+            return Err(BuildError::BadOptions("height limit must be positive"));
+        }
+        if let Some(c) = options.cell_size_m {
+            if !(c.is_finite() && c > 0.0) {
+                return Err(BuildError::BadOptions("cell size must be positive"));
+            }
+        }
+        let mut tris = Vec::new();
+        let mut tri_ids = Vec::new();
+        let mut object_starts = Vec::with_capacity(objects.len() + 1);
+        let mut global = 0usize;
+        for (object, mesh) in objects.iter().enumerate() {
+            object_starts.push(u32::try_from(global).map_err(|_| BuildError::TooManyTriangles)?);
+            if mesh.indices.len() % 3 != 0 {
+                return Err(BuildError::NotTriangles {
+                    object,
+                    count: mesh.indices.len(),
+                });
+            }
+            for t in mesh.indices.chunks_exact(3) {
+                let mut v = [Vec3::ZERO; 3];
+                for k in 0..3 {
+                    v[k] =
+                        *mesh
+                            .positions
+                            .get(t[k] as usize)
+                            .ok_or(BuildError::IndexOutOfRange {
+                                object,
+                                index: t[k],
+                            })?;
+                    if !v[k].is_finite() {
+                        return Err(BuildError::NonFiniteVertex { object });
+                    }
+                }
+                if Triangle::new(v[0], v[1], v[2]).scaled_normal() != Vec3::ZERO {
+                    tris.push(v);
+                    tri_ids.push(u32::try_from(global).map_err(|_| BuildError::TooManyTriangles)?);
+                }
+                global += 1;
+            }
+        }
+        object_starts.push(u32::try_from(global).map_err(|_| BuildError::TooManyTriangles)?);
+
+        let boxes: Vec<Aabb> = tris
+            .iter()
+            .map(|t| Triangle::new(t[0], t[1], t[2]).aabb())
+            .collect();
+        let centroids: Vec<Vec3> = boxes.iter().map(Aabb::center).collect();
+        let bounds = boxes.iter().fold(Aabb::EMPTY, |acc, b| acc.union(b));
+        let bounds = if bounds.is_empty() {
+            Aabb::new(Vec3::ZERO, Vec3::ZERO)
+        } else {
+            let m = Vec3::splat(BOUNDS_MARGIN * bounds.diagonal() + 1e-3);
+            Aabb::new(bounds.min - m, bounds.max + m)
+        };
+        let (mut bvh, order) = bvh::build(&boxes, &centroids);
+        if tris.is_empty() {
+            bvh[0].bounds = bounds;
+        }
+        drop((boxes, centroids));
+        let tris: Vec<[Vec3; 3]> = order.iter().map(|&i| tris[i as usize]).collect();
+        let tri_ids: Vec<u32> = order.iter().map(|&i| tri_ids[i as usize]).collect();
+        let cell = options
+            .cell_size_m
+            .unwrap_or_else(|| auto_cell_size(&tris, &bounds));
+        let grid = Grid::build(&tris, &bounds, cell, height_limit);
+        Ok(CollisionIndex {
+            bounds,
+            height_limit,
+            tris,
+            tri_ids,
+            object_starts,
+            bvh,
+            grid,
+        })
+    }
+
+    /// Number of indexed (non-degenerate) triangles.
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.tris.len()
+    }
+
+    /// The box around every triangle (with a small margin).
+    #[must_use]
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// Edge of a collision cell, metres.
+    #[must_use]
+    pub fn cell_size_m(&self) -> f32 {
+        self.grid.cell
+    }
+
+    /// H_r: how far above each column's ground cells exist.
+    #[must_use]
+    pub fn height_limit_m(&self) -> f32 {
+        self.height_limit
+    }
+
+    /// Number of collision cells and of (cell, triangle) references.
+    #[must_use]
+    pub fn cell_stats(&self) -> (usize, usize) {
+        (self.grid.cell_starts.len() - 1, self.grid.refs.len())
+    }
+
+    /// Bytes held by the index's arrays.
+    #[must_use]
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.tris.len() * size_of::<[Vec3; 3]>()
+            + self.tri_ids.len() * 4
+            + self.object_starts.len() * 4
+            + self.bvh.len() * size_of::<BvhNode>()
+            + self.grid.columns.len() * size_of::<crate::grid::Column>()
+            + self.grid.cell_starts.len() * 4
+            + self.grid.refs.len() * 4
+    }
+
+    /// The first triangle along `segment` (from `start` towards `end`), if any.
+    #[must_use]
+    pub fn segment_first_hit(&self, segment: &Segment) -> Option<Hit> {
+        let delta = segment.delta();
+        let (t, tri) = self.first_along(segment.start, delta, false)?;
+        Some(self.hit(segment.start, delta, t, tri))
+    }
+
+    /// True when the straight motion from `from` to `to` meets a triangle.
+    #[must_use]
+    pub fn is_blocked(&self, from: Vec3, to: Vec3) -> bool {
+        self.first_along(from, to - from, true).is_some()
+    }
+
+    /// Parameter in `[0, 1]` and triangle of the first hit along `origin + t · delta`:
+    /// the grid when the segment stays in its height band, the BVH otherwise. With
+    /// `any`, the first hit found rather than the nearest.
+    pub(crate) fn first_along(&self, origin: Vec3, delta: Vec3, any: bool) -> Option<(f32, u32)> {
+        if self.tris.is_empty() || !(origin.is_finite() && delta.is_finite()) {
+            return None;
+        }
+        let (t0, t1) = clip(&self.bounds, origin, delta)?;
+        let mut best = (f32::INFINITY, u32::MAX);
+        let walk = self.grid.walk(origin, delta, t0, t1, |cell| {
+            for &i in cell {
+                let v = &self.tris[i as usize];
+                let t_max = best.0.min(1.0);
+                if let Some(h) =
+                    moller_trumbore(origin, delta, &Triangle::new(v[0], v[1], v[2]), t_max)
+                {
+                    if h.t < best.0 || (h.t == best.0 && i < best.1) {
+                        best = (h.t, i);
+                        if any {
+                            return f32::NEG_INFINITY;
+                        }
+                    }
+                }
+            }
+            best.0
+        });
+        match walk {
+            GridWalk::Answered => (best.1 != u32::MAX).then_some(best),
+            GridWalk::LeftBand => self.bvh_first(origin, delta, 1.0, any),
+        }
+    }
+
+    /// Nearest hit with `t ∈ [0, t_max]` by the BVH.
+    pub(crate) fn bvh_first(
+        &self,
+        origin: Vec3,
+        direction: Vec3,
+        t_max: f32,
+        any: bool,
+    ) -> Option<(f32, u32)> {
+        if self.tris.is_empty() {
+            return None;
+        }
+        let ray = SlabRay::new(origin, direction);
+        let mut best = (t_max, u32::MAX);
+        let mut stack = [0u32; MAX_BVH_DEPTH + 2];
+        let mut top = 0usize;
+        let mut node = 0usize;
+        loop {
+            let n = &self.bvh[node];
+            if n.count > 0 {
+                for i in n.first..n.first + n.count {
+                    let v = &self.tris[i as usize];
+                    if let Some(h) =
+                        moller_trumbore(origin, direction, &Triangle::new(v[0], v[1], v[2]), best.0)
+                    {
+                        if h.t < best.0 || best.1 == u32::MAX || (h.t == best.0 && i < best.1) {
+                            best = (h.t, i);
+                            if any {
+                                return Some(best);
+                            }
+                        }
+                    }
+                }
+            } else {
+                let (l, r) = (n.first as usize, n.first as usize + 1);
+                let tl = ray.enter(&self.bvh[l].bounds, best.0);
+                let tr = ray.enter(&self.bvh[r].bounds, best.0);
+                match (tl, tr) {
+                    (Some(a), Some(b)) => {
+                        let (near, far) = if a <= b { (l, r) } else { (r, l) };
+                        stack[top] = far as u32;
+                        top += 1;
+                        node = near;
+                        continue;
+                    }
+                    (Some(_), None) => {
+                        node = l;
+                        continue;
+                    }
+                    (None, Some(_)) => {
+                        node = r;
+                        continue;
+                    }
+                    (None, None) => {}
+                }
+            }
+            // Pop the next subtree still reachable before the best hit.
+            loop {
+                if top == 0 {
+                    return (best.1 != u32::MAX).then_some(best);
+                }
+                top -= 1;
+                let candidate = stack[top] as usize;
+                if ray.enter(&self.bvh[candidate].bounds, best.0).is_some() {
+                    node = candidate;
+                    break;
+                }
+            }
+        }
+    }
+
+    /// The reference answer: Möller–Trumbore against every triangle, nearest hit with
+    /// parameter in `[0, t_max]` along `origin + t · direction`. For tests and benches.
+    #[must_use]
+    pub fn brute_force_first_hit(&self, origin: Vec3, direction: Vec3, t_max: f32) -> Option<Hit> {
+        let mut best = (t_max, u32::MAX);
+        for (i, v) in self.tris.iter().enumerate() {
+            if let Some(h) =
+                moller_trumbore(origin, direction, &Triangle::new(v[0], v[1], v[2]), best.0)
+            {
+                if h.t < best.0 || best.1 == u32::MAX {
+                    best = (h.t, i as u32);
+                }
+            }
+        }
+        (best.1 != u32::MAX).then(|| self.hit(origin, direction, best.0, best.1))
+    }
+
+    /// Object, triangle and corners of indexed triangle `i`.
+    pub(crate) fn resolve(&self, i: u32) -> (u32, u32, [Vec3; 3]) {
+        let global = self.tri_ids[i as usize];
+        let object = self.object_starts.partition_point(|&s| s <= global) - 1;
+        (
+            object as u32,
+            global - self.object_starts[object],
+            self.tris[i as usize],
+        )
+    }
+
+    pub(crate) fn hit(&self, origin: Vec3, direction: Vec3, t: f32, i: u32) -> Hit {
+        let (object, triangle, v) = self.resolve(i);
+        let point = origin + direction * t;
+        let mut normal = Triangle::new(v[0], v[1], v[2]).normal().unwrap_or(Vec3::Y);
+        if normal.dot(direction) > 0.0 {
+            normal = -normal;
+        }
+        Hit {
+            object,
+            triangle,
+            point,
+            distance: (direction * t).length(),
+            normal,
+        }
+    }
+
+    /// The first hit of a picking ray within `max_distance` metres.
+    #[must_use]
+    pub fn pick(&self, ray: &Ray, max_distance: f32) -> Option<Hit> {
+        let (t, i) = self.bvh_first(ray.origin, ray.direction, max_distance, false)?;
+        Some(self.hit(ray.origin, ray.direction, t, i))
+    }
+
+    /// Indexed triangle `i`.
+    pub(crate) fn tri(&self, i: u32) -> Triangle {
+        let v = &self.tris[i as usize];
+        Triangle::new(v[0], v[1], v[2])
+    }
+}
+
+/// The part `[t0, t1] ⊂ [0, 1]` of `origin + t · delta` inside `b`.
+fn clip(b: &Aabb, origin: Vec3, delta: Vec3) -> Option<(f32, f32)> {
+    let ray = SlabRay::new(origin, delta);
+    let t0 = (b.min - origin) * ray.inv_direction;
+    let t1 = (b.max - origin) * ray.inv_direction;
+    let near = t0.min(t1).max_element().max(0.0);
+    let far = t0.max(t1).min_element().min(1.0);
+    (near <= far).then_some((near, far))
+}
+
+/// 1.5 × the median longest edge of a sample of triangle boxes, so a cell holds a few
+/// triangles of a wall; grown when the grid would have more columns than four per
+/// triangle (a sparse scene of small parts).
+fn auto_cell_size(tris: &[[Vec3; 3]], bounds: &Aabb) -> f32 {
+    if tris.is_empty() {
+        return 1.0;
+    }
+    let stride = (tris.len() / 4096).max(1);
+    let mut extents: Vec<f32> = tris
+        .iter()
+        .step_by(stride)
+        .map(|t| Triangle::new(t[0], t[1], t[2]).aabb().size().max_element())
+        .collect();
+    let mid = extents.len() / 2;
+    let median = *extents.select_nth_unstable_by(mid, f32::total_cmp).1;
+    let mut cell = (1.5 * median).max(0.05);
+    let size = bounds.size();
+    let max_columns = (4 * tris.len()).max(4096) as f32;
+    let columns = (size.x / cell + 1.0) * (size.z / cell + 1.0);
+    if columns > max_columns {
+        cell *= (columns / max_columns).sqrt();
+    }
+    cell
+}

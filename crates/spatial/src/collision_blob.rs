@@ -1,0 +1,201 @@
+//! The collision index as a compact little-endian blob, for the viewer to download.
+
+use meshwalk_geom::Vec3;
+
+use crate::blob::{BlobError, Reader, Writer};
+use crate::bvh::{checked_depth, BvhNode};
+use crate::grid::{Column, Grid};
+use crate::CollisionIndex;
+
+const MAGIC: &[u8; 4] = b"MWCI";
+const VERSION: u32 = 1;
+/// Most layers a grid may have: a kilometre at 1 mm cells is far below it, and it caps
+/// the cells a corrupt blob could make one query walk.
+const MAX_LAYERS: u32 = 1 << 20;
+
+impl CollisionIndex {
+    /// The blob: `"MWCI"`, version, bounds, H_r; triangles (9 × f32) and their input
+    /// ids; object starts; BVH nodes (bounds, first, count); the grid (origin, cell,
+    /// nx, nz, ny, columns, cell starts, triangle references). All little-endian, u32
+    /// counts before each array.
+    #[must_use]
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut w = Writer::header(MAGIC, VERSION);
+        w.aabb(&self.bounds);
+        w.f32(self.height_limit);
+        w.u32(self.tris.len() as u32);
+        for t in &self.tris {
+            for v in t {
+                w.vec3(*v);
+            }
+        }
+        for &id in &self.tri_ids {
+            w.u32(id);
+        }
+        w.u32(self.object_starts.len() as u32);
+        for &s in &self.object_starts {
+            w.u32(s);
+        }
+        w.u32(self.bvh.len() as u32);
+        for n in &self.bvh {
+            w.aabb(&n.bounds);
+            w.u32(n.first);
+            w.u32(n.count);
+        }
+        let g = &self.grid;
+        w.vec3(g.origin);
+        w.f32(g.cell);
+        w.u32(g.nx);
+        w.u32(g.nz);
+        w.u32(g.ny);
+        for c in &g.columns {
+            w.u32(c.first_cell);
+            w.u32(c.base_layer);
+            w.u32(c.layers);
+            w.u32(c.complete as u32);
+        }
+        w.u32(g.cell_starts.len() as u32);
+        for &s in &g.cell_starts {
+            w.u32(s);
+        }
+        w.u32(g.refs.len() as u32);
+        for &r in &g.refs {
+            w.u32(r);
+        }
+        w.bytes
+    }
+
+    /// Reads a blob written by [`CollisionIndex::to_bytes`], checking every count,
+    /// index and range, so that no query on the result can go out of bounds or loop.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, BlobError> {
+        let corrupt = |m| Err(BlobError::Corrupt(m));
+        let mut r = Reader::header(bytes, MAGIC, "collision index", VERSION)?;
+        let bounds = r.aabb()?;
+        let height_limit = r.f32()?;
+        if height_limit <= 0.0 {
+            return corrupt("height limit not positive");
+        }
+        let n = r.u32()? as usize;
+        r.expect_records(n, 40)?;
+        let mut tris = Vec::with_capacity(n);
+        for _ in 0..n {
+            tris.push([r.vec3()?, r.vec3()?, r.vec3()?]);
+        }
+        let mut tri_ids = Vec::with_capacity(n);
+        for _ in 0..n {
+            tri_ids.push(r.u32()?);
+        }
+        let m = r.u32()? as usize;
+        r.expect_records(m, 4)?;
+        let mut object_starts = Vec::with_capacity(m);
+        for _ in 0..m {
+            object_starts.push(r.u32()?);
+        }
+        if object_starts.first() != Some(&0) || object_starts.windows(2).any(|w| w[0] > w[1]) {
+            return corrupt("object starts not increasing from 0");
+        }
+        let total = *object_starts.last().unwrap_or(&0);
+        if tri_ids.iter().any(|&id| id >= total) {
+            return corrupt("triangle id beyond the objects");
+        }
+        let nodes = r.u32()? as usize;
+        r.expect_records(nodes, 32)?;
+        let mut bvh = Vec::with_capacity(nodes);
+        for _ in 0..nodes {
+            bvh.push(BvhNode {
+                bounds: r.aabb()?,
+                first: r.u32()?,
+                count: r.u32()?,
+            });
+        }
+        let bvh_ok = if n == 0 {
+            bvh.len() == 1
+        } else {
+            checked_depth(&bvh, n).is_some()
+        };
+        if !bvh_ok {
+            return corrupt("BVH structure");
+        }
+        let origin: Vec3 = r.vec3()?;
+        let cell = r.f32()?;
+        let (nx, nz, ny) = (r.u32()?, r.u32()?, r.u32()?);
+        if cell <= 0.0 || nx == 0 || nz == 0 || ny == 0 || ny > MAX_LAYERS {
+            return corrupt("grid dimensions");
+        }
+        let size = bounds.size();
+        let inv = 1.0 / cell;
+        let expected = |extent: f32| (extent * inv).floor() as u64 + 1;
+        if (nx as u64, nz as u64, ny as u64)
+            != (expected(size.x), expected(size.z), expected(size.y))
+        {
+            return corrupt("grid dimensions do not match the bounds");
+        }
+        let ncols = (nx as usize)
+            .checked_mul(nz as usize)
+            .ok_or(BlobError::Corrupt("grid dimensions overflow"))?;
+        r.expect_records(ncols, 16)?;
+        let mut columns = Vec::with_capacity(ncols);
+        for _ in 0..ncols {
+            let (first_cell, base_layer, layers, complete) =
+                (r.u32()?, r.u32()?, r.u32()?, r.u32()?);
+            if complete > 1 || base_layer.checked_add(layers).is_none_or(|top| top > ny) {
+                return corrupt("grid column");
+            }
+            columns.push(Column {
+                first_cell,
+                base_layer,
+                layers,
+                complete: complete == 1,
+            });
+        }
+        let starts = r.u32()? as usize;
+        r.expect_records(starts, 4)?;
+        let mut cell_starts = Vec::with_capacity(starts);
+        for _ in 0..starts {
+            cell_starts.push(r.u32()?);
+        }
+        let cells = starts
+            .checked_sub(1)
+            .ok_or(BlobError::Corrupt("no cell starts"))?;
+        if columns
+            .iter()
+            .any(|c| (c.first_cell as u64 + c.layers as u64) > cells as u64)
+        {
+            return corrupt("column cells beyond the cell table");
+        }
+        let refs_len = r.u32()? as usize;
+        r.expect_records(refs_len, 4)?;
+        let mut refs = Vec::with_capacity(refs_len);
+        for _ in 0..refs_len {
+            refs.push(r.u32()?);
+        }
+        r.finish()?;
+        if cell_starts[0] != 0
+            || cell_starts.windows(2).any(|w| w[0] > w[1])
+            || cell_starts[cells] as usize != refs.len()
+        {
+            return corrupt("cell starts");
+        }
+        if refs.iter().any(|&t| t as usize >= n) {
+            return corrupt("cell references a missing triangle");
+        }
+        Ok(CollisionIndex {
+            bounds,
+            height_limit,
+            tris,
+            tri_ids,
+            object_starts,
+            bvh,
+            grid: Grid {
+                origin,
+                cell,
+                nx,
+                nz,
+                ny,
+                columns,
+                cell_starts,
+                refs,
+            },
+        })
+    }
+}
