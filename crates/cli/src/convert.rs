@@ -1,6 +1,5 @@
 use std::path::PathBuf;
 
-use anyhow::Context as _;
 use clap::Args;
 
 use crate::load_args::LoadArgs;
@@ -21,8 +20,7 @@ pub struct ConvertArgs {
 
 pub fn run(args: &ConvertArgs) -> anyhow::Result<()> {
     let loaded = args.load.load(&args.input)?;
-    let written = meshwalk_io::save(&loaded.scene, &args.output, args.force)
-        .with_context(|| format!("cannot write {}", args.output.display()))?;
+    let written = meshwalk_io::save(&loaded.scene, &args.output, args.force)?;
     let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     eprintln!(
         "wrote {} ({} objects, {} triangles)",

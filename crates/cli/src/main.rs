@@ -4,6 +4,7 @@
 mod convert;
 mod info;
 mod load_args;
+mod serve;
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -24,6 +25,8 @@ enum Command {
     Info(info::InfoArgs),
     /// Convert a model to another format (chosen by the output's extension).
     Convert(convert::ConvertArgs),
+    /// Serve a site folder over HTTP, on this machine or (with --host 0.0.0.0) the LAN.
+    Serve(serve::ServeArgs),
 }
 
 fn main() -> ExitCode {
@@ -31,6 +34,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Info(args) => info::run(&args),
         Command::Convert(args) => convert::run(&args),
+        Command::Serve(args) => serve::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -40,7 +40,7 @@ pub enum WriteError {
     #[error("{}: already exists (pass --force to overwrite)", .0.display())]
     Exists(PathBuf),
     /// The file system refused.
-    #[error("{}: {source}", path.display())]
+    #[error("cannot write {}", path.display())]
     Io {
         /// The file being written.
         path: PathBuf,

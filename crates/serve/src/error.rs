@@ -16,7 +16,7 @@ pub enum ServeError {
         port: u16,
     },
     /// The address could not be bound for another reason (not this machine's address, no permission).
-    #[error("cannot listen on {addr}: {source}")]
+    #[error("cannot listen on {addr}")]
     Bind {
         /// The address that was asked for.
         addr: SocketAddr,
@@ -24,7 +24,7 @@ pub enum ServeError {
         source: io::Error,
     },
     /// The site folder does not exist or cannot be resolved.
-    #[error("cannot open the site folder {}: {source}", path.display())]
+    #[error("cannot open the site folder {}", path.display())]
     SiteFolder {
         /// The folder as given.
         path: PathBuf,
