@@ -52,6 +52,9 @@ pub(crate) fn classify(topology: &Topology, crease_cos: f64) -> Classified {
     let mut constrained = Vec::new();
     let cv = &topology.corner_vertex;
     let ca = &topology.corner_attribute;
+    let normals: Vec<DVec3> = (0..topology.triangle_count())
+        .map(|t| face_normal(topology, t))
+        .collect();
     for c in 0..cv.len() as u32 {
         let t = (c / 3) as usize;
         let (c_b, _) = Topology::others(c);
@@ -80,7 +83,7 @@ pub(crate) fn classify(topology: &Topology, crease_cos: f64) -> Classified {
                 let consistent = Topology::others(other).1 == other_b;
                 let seam = ca[c as usize] != ca[other as usize] || ca[c_b] != ca[other_b];
                 let material = topology.material[t] != topology.material[s];
-                let (n_t, n_s) = (face_normal(topology, t), face_normal(topology, s));
+                let (n_t, n_s) = (normals[t], normals[s]);
                 let lengths = n_t.length() * n_s.length();
                 let crease = lengths > 0.0 && n_t.dot(n_s) < crease_cos * lengths;
                 (

@@ -105,6 +105,8 @@ pub(crate) struct Outcome {
 pub(crate) struct Engine {
     topo: Topology,
     quadric: Vec<Quadric>,
+    /// `quadric[v].eval(position[v])`: what v's own merged faces cost where it stands.
+    own_cost: Vec<f64>,
     flags: Vec<u8>,
     live_vertex: Vec<bool>,
     live_triangle: Vec<bool>,
@@ -162,8 +164,14 @@ impl Engine {
             quadric[b].add(&q);
         }
         let live_triangles = topo.triangle_count();
+        let own_cost = quadric
+            .iter()
+            .zip(&topo.position)
+            .map(|(q, &p)| q.eval(p))
+            .collect();
         let mut engine = Engine {
             quadric,
+            own_cost,
             flags: classified.flags,
             live_vertex: topo.head.iter().map(|&h| h != NONE).collect(),
             live_triangle: vec![true; live_triangles],
@@ -192,10 +200,13 @@ impl Engine {
     }
 
     /// Cost of collapsing x onto y: (heap key with the feature weight, raw cost).
+    /// (Q_x + Q_y)(p_y) is evaluated as Q_x(p_y) + Q_y(p_y), the second term cached.
     #[inline]
     fn cost(&self, x: u32, y: u32) -> (f64, f64) {
-        let q = self.quadric[x as usize].sum(&self.quadric[y as usize]);
-        let raw = q.error(self.topo.position[y as usize]);
+        let (qx, qy) = (&self.quadric[x as usize], &self.quadric[y as usize]);
+        let weight = qx.weight + qy.weight;
+        let sum = qx.eval(self.topo.position[y as usize]) + self.own_cost[y as usize];
+        let raw = if weight > 0.0 { sum / weight } else { 0.0 };
         let raw = if raw.is_finite() { raw } else { f64::INFINITY };
         let key = if self.flags[x as usize] & FEATURE != 0 {
             raw * self.feature_weight
@@ -416,6 +427,7 @@ impl Engine {
         self.max_cost_done = self.max_cost_done.max(raw);
         let qw = self.quadric[w as usize];
         self.quadric[u as usize].add(&qw);
+        self.own_cost[u as usize] = self.quadric[u as usize].eval(self.topo.position[u as usize]);
         self.flags[u as usize] |= self.flags[w as usize];
         self.live_vertex[w as usize] = false;
         self.touched.clear();

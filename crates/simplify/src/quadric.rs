@@ -3,7 +3,7 @@
 //! A plane p = [a, b, c, d] with a² + b² + c² = 1 gives K_p = p pᵀ, and vᵀ K_p v (v = [x, y,
 //! z, 1]) is the squared distance from v to the plane. A vertex's quadric is the weighted
 //! sum of the K_p of its faces' planes; the weight (face area, or edge length² for a
-//! constraint plane) is summed alongside, so that [`Quadric::error`] is a weighted *mean*
+//! constraint plane) is summed alongside, so that `eval / weight` is a weighted *mean*
 //! squared distance — independent of how many faces were merged in, and comparable across
 //! a mesh with faces of very different sizes (meshoptimizer normalises the same way).
 //!
@@ -29,7 +29,7 @@ pub(crate) struct Quadric {
     b1: f64,
     b2: f64,
     c: f64,
-    weight: f64,
+    pub(crate) weight: f64,
 }
 
 impl Quadric {
@@ -68,13 +68,6 @@ impl Quadric {
         self.weight += other.weight;
     }
 
-    #[inline]
-    pub(crate) fn sum(&self, other: &Quadric) -> Quadric {
-        let mut q = *self;
-        q.add(other);
-        q
-    }
-
     /// vᵀ Q v: the weighted sum of squared distances from `v` to the planes. Clamped at 0,
     /// since rounding can take a true 0 slightly negative.
     #[inline]
@@ -87,8 +80,9 @@ impl Quadric {
         r.max(0.0)
     }
 
-    /// [`Quadric::eval`] divided by the weight: a weighted mean squared distance.
-    #[inline]
+    /// [`Quadric::eval`] divided by the weight: a weighted mean squared distance. (The
+    /// collapse engine forms it from cached parts; see `Engine::cost`.)
+    #[cfg(test)]
     pub(crate) fn error(&self, v: DVec3) -> f64 {
         if self.weight > 0.0 {
             self.eval(v) / self.weight
