@@ -1,0 +1,1 @@
+//! Placeholder: the scene package format is being written.

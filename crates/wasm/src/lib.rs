@@ -1,0 +1,1 @@
+//! Placeholder: the WebAssembly surface is being written.
