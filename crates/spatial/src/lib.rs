@@ -33,8 +33,10 @@ mod linear_octree;
 pub mod lod;
 mod octree;
 mod pick;
+mod walker;
 
 pub use blob::BlobError;
 pub use collision::{BuildError, CollisionIndex, CollisionOptions, Hit, MeshInput};
 pub use linear_octree::{LinearNode, LinearOctree};
 pub use octree::{Octree, OctreeError, OctreeOptions, MAX_DEPTH};
+pub use walker::{Walker, WalkerError, WalkerOptions};

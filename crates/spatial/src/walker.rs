@@ -1,0 +1,184 @@
+//! The walker of the paper's §3.2, with what the paper leaves out: a body radius, sliding
+//! along walls, steps up stairs, gravity onto the ground, and no tunnelling at any speed.
+//!
+//! # Algorithm (one [`Walker::step`])
+//!
+//! The walker is its eye E, feet at E − H_p. The horizontal part of the desired motion
+//! is swept — never just tested at its end — by two segments: one from the eye and
+//! one from the *knee*, just above the step height (so a kerb or a stair tread passes
+//! under it and a waist-high wall does not). The earliest hit of either stops the move
+//! where the body's radius r (plus a skin) still separates the wall's plane from the
+//! eye; what is left of the motion is projected onto the wall (slide) and swept again,
+//! at most [`WalkerOptions::max_slides`] times. Then a vertical segment from the eye
+//! down finds the ground: above the knee means an overhang in the body (the move is
+//! refused); within the step height means a stair, climbed if the head has room; below
+//! means a fall, at once, onto the ground (up to [`WalkerOptions::max_drop_m`]; no
+//! ground within it refuses the move, so the walker does not leave the world).
+//!
+//! Every piece of the eye's path is a swept segment, so a 100 m frame into a wall ends
+//! in front of it. A wall met at a grazing angle beyond the swept length can end up
+//! closer than r to the eye (never through it); pushing the body out of such walls is
+//! left for later.
+
+use meshwalk_geom::{Segment, Vec3};
+use thiserror::Error;
+
+use crate::CollisionIndex;
+
+/// The walker's body and its rules.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WalkerOptions {
+    /// H_p: eye above feet, metres.
+    pub eye_height_m: f32,
+    /// Body radius: the least distance kept between the eye and a wall, metres.
+    pub radius_m: f32,
+    /// Highest step climbed without a jump, metres.
+    pub step_height_m: f32,
+    /// Deepest fall taken in one step, metres.
+    pub max_drop_m: f32,
+    /// Extra clearance kept beyond the radius so rounding never reaches the wall.
+    pub skin_m: f32,
+    /// How many times one step may slide along walls.
+    pub max_slides: u32,
+}
+
+impl Default for WalkerOptions {
+    /// A 1.7 m eye, 25 cm radius, 35 cm steps (stairs are ≤ 20 cm, kerbs ~15 cm),
+    /// 50 m falls, 1 cm skin, 3 slides (a corner takes two).
+    fn default() -> Self {
+        WalkerOptions {
+            eye_height_m: 1.7,
+            radius_m: 0.25,
+            step_height_m: 0.35,
+            max_drop_m: 50.0,
+            skin_m: 0.01,
+            max_slides: 3,
+        }
+    }
+}
+
+/// Why walker options were refused.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum WalkerError {
+    /// A length is negative, zero where it must not be, or not finite.
+    #[error("walker option {0} out of range")]
+    BadOption(&'static str),
+}
+
+/// Moves an eye through a [`CollisionIndex`] by the rules in [`WalkerOptions`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Walker {
+    options: WalkerOptions,
+}
+
+/// How far above the step height the knee probe runs.
+const KNEE_ABOVE_STEP_M: f32 = 0.02;
+
+impl Walker {
+    /// A walker with checked options.
+    pub fn new(options: WalkerOptions) -> Result<Self, WalkerError> {
+        let o = &options;
+        let ok = |v: f32| v.is_finite() && v >= 0.0;
+        if !(ok(o.eye_height_m) && o.eye_height_m > 0.0) {
+            return Err(WalkerError::BadOption("eye_height_m"));
+        }
+        if !ok(o.radius_m) {
+            return Err(WalkerError::BadOption("radius_m"));
+        }
+        if !ok(o.step_height_m) || o.step_height_m + KNEE_ABOVE_STEP_M >= o.eye_height_m {
+            return Err(WalkerError::BadOption("step_height_m"));
+        }
+        if !ok(o.max_drop_m) {
+            return Err(WalkerError::BadOption("max_drop_m"));
+        }
+        if !(ok(o.skin_m) && o.skin_m > 0.0) {
+            return Err(WalkerError::BadOption("skin_m"));
+        }
+        Ok(Walker { options })
+    }
+
+    /// The options.
+    #[must_use]
+    pub fn options(&self) -> WalkerOptions {
+        self.options
+    }
+
+    /// Where the eye at `eye` ends after trying to move by `desired_motion` (its
+    /// vertical part is ignored: gravity decides height). Allocation-free; returns
+    /// `eye` unchanged when the move is refused or the input is not finite.
+    #[must_use]
+    pub fn step(&self, index: &CollisionIndex, eye: Vec3, desired_motion: Vec3) -> Vec3 {
+        if !(eye.is_finite() && desired_motion.is_finite()) {
+            return eye;
+        }
+        let o = &self.options;
+        let clearance = o.radius_m + o.skin_m;
+        let knee = Vec3::new(
+            0.0,
+            -(o.eye_height_m - o.step_height_m - KNEE_ABOVE_STEP_M),
+            0.0,
+        );
+        let mut pos = eye;
+        let mut motion = Vec3::new(desired_motion.x, 0.0, desired_motion.z);
+        for _ in 0..o.max_slides.max(1) {
+            let length = motion.length();
+            if length < 1e-6 {
+                break;
+            }
+            let dir = motion / length;
+            let reach = dir * (length + clearance);
+            let mut first: Option<(f32, Vec3)> = None;
+            for offset in [Vec3::ZERO, knee] {
+                let start = pos + offset;
+                if let Some(hit) = index.segment_first_hit(&Segment::new(start, start + reach)) {
+                    if first.is_none_or(|(d, _)| hit.distance < d) {
+                        first = Some((hit.distance, hit.normal));
+                    }
+                }
+            }
+            let Some((distance, normal)) = first else {
+                pos += motion;
+                break;
+            };
+            let wall = Vec3::new(normal.x, 0.0, normal.z).normalize_or_zero();
+            let approach = -dir.dot(wall);
+            let allowed = if approach > 1e-3 {
+                distance - clearance / approach
+            } else {
+                distance - clearance
+            };
+            let allowed = allowed.clamp(0.0, length);
+            pos += dir * allowed;
+            let rest = dir * (length - allowed);
+            motion = if wall == Vec3::ZERO {
+                Vec3::ZERO
+            } else {
+                rest - wall * rest.dot(wall)
+            };
+        }
+        self.settle(index, eye, pos)
+    }
+
+    /// Puts `pos` (reached from `eye` by free horizontal sweeps) on the ground below it,
+    /// or returns `eye` when that is not allowed.
+    fn settle(&self, index: &CollisionIndex, eye: Vec3, pos: Vec3) -> Vec3 {
+        let o = &self.options;
+        let feet = pos.y - o.eye_height_m;
+        let bottom = pos - Vec3::new(0.0, o.eye_height_m + o.max_drop_m, 0.0);
+        let Some(ground) = index.segment_first_hit(&Segment::new(pos, bottom)) else {
+            return eye;
+        };
+        let floor = ground.point.y;
+        if floor > feet + o.step_height_m + KNEE_ABOVE_STEP_M {
+            return eye;
+        }
+        let target = Vec3::new(pos.x, floor + o.eye_height_m, pos.z);
+        if target.y > pos.y {
+            let head = target + Vec3::new(0.0, o.skin_m, 0.0);
+            if index.is_blocked(pos, head) {
+                return eye;
+            }
+        }
+        target
+    }
+}

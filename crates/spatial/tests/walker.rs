@@ -1,0 +1,280 @@
+//! The walker: named regression traces (corner, stairs, fast run at a wall, slide,
+//! overhang) and the tunnelling test — many random steps of up to 100 m through a
+//! generated city, none ending on the other side of a wall (brute force).
+
+mod common;
+
+use common::Rng;
+use meshwalk_geom::Vec3;
+use meshwalk_spatial::city::City;
+use meshwalk_spatial::{CollisionIndex, CollisionOptions, MeshInput, Walker, WalkerOptions};
+
+/// Quads as (positions, indices), two triangles each.
+#[derive(Default)]
+struct Scene {
+    positions: Vec<Vec3>,
+    indices: Vec<u32>,
+}
+
+impl Scene {
+    fn quad(&mut self, a: Vec3, b: Vec3, c: Vec3, d: Vec3) {
+        let i = self.positions.len() as u32;
+        self.positions.extend_from_slice(&[a, b, c, d]);
+        self.indices
+            .extend_from_slice(&[i, i + 1, i + 2, i, i + 2, i + 3]);
+    }
+
+    /// An axis-aligned box's six faces.
+    fn solid(&mut self, min: Vec3, max: Vec3) {
+        let p = |x: bool, y: bool, z: bool| {
+            Vec3::new(
+                if x { max.x } else { min.x },
+                if y { max.y } else { min.y },
+                if z { max.z } else { min.z },
+            )
+        };
+        let (f, t) = (false, true);
+        self.quad(p(f, f, f), p(f, f, t), p(f, t, t), p(f, t, f));
+        self.quad(p(t, f, f), p(t, t, f), p(t, t, t), p(t, f, t));
+        self.quad(p(f, f, f), p(f, t, f), p(t, t, f), p(t, f, f));
+        self.quad(p(f, f, t), p(t, f, t), p(t, t, t), p(f, t, t));
+        self.quad(p(f, f, f), p(t, f, f), p(t, f, t), p(f, f, t));
+        self.quad(p(f, t, f), p(f, t, t), p(t, t, t), p(t, t, f));
+    }
+
+    fn floor(&mut self, half: f32) {
+        self.quad(
+            Vec3::new(-half, 0.0, -half),
+            Vec3::new(-half, 0.0, half),
+            Vec3::new(half, 0.0, half),
+            Vec3::new(half, 0.0, -half),
+        );
+    }
+
+    fn index(&self) -> CollisionIndex {
+        let input = [MeshInput {
+            positions: &self.positions,
+            indices: &self.indices,
+        }];
+        CollisionIndex::build(&input, &CollisionOptions::default()).unwrap()
+    }
+}
+
+fn walker() -> Walker {
+    Walker::new(WalkerOptions::default()).unwrap()
+}
+
+const EYE: f32 = 1.7;
+
+#[test]
+fn fast_run_at_a_wall_stops_in_front_of_it() {
+    // Regression for three.js #21921 (walking through walls at low frame rates):
+    //
+    //   eye ---- 100 m in one frame ---->|  wall x = 5, 10 cm thick
+    let mut s = Scene::default();
+    s.floor(200.0);
+    s.solid(Vec3::new(5.0, 0.0, -50.0), Vec3::new(5.1, 3.0, 50.0));
+    let index = s.index();
+    let w = walker();
+    for length in [0.5f32, 3.0, 10.0, 100.0] {
+        let end = w.step(
+            &index,
+            Vec3::new(0.0, EYE, 0.0),
+            Vec3::new(length, 0.0, 0.0),
+        );
+        let expected = (5.0 - 0.26f32).min(length);
+        assert!((end.x - expected).abs() < 1e-4, "{length}: {end}");
+        assert!((end.y - EYE).abs() < 1e-5);
+    }
+    // And again from where it stopped: it does not creep into the wall.
+    let mut p = Vec3::new(0.0, EYE, 0.0);
+    for _ in 0..100 {
+        p = w.step(&index, p, Vec3::new(0.3, 0.0, 0.0));
+    }
+    assert!(p.x <= 5.0 - 0.25, "{p}");
+}
+
+#[test]
+fn diagonal_run_slides_along_the_wall() {
+    let mut s = Scene::default();
+    s.floor(200.0);
+    s.solid(Vec3::new(5.0, 0.0, -50.0), Vec3::new(5.1, 3.0, 50.0));
+    let index = s.index();
+    let end = walker().step(&index, Vec3::new(4.0, EYE, 0.0), Vec3::new(3.0, 0.0, 3.0));
+    assert!((end.x - (5.0 - 0.26)).abs() < 1e-3, "{end}");
+    assert!(end.z > 2.5, "kept most of the motion along the wall: {end}");
+}
+
+#[test]
+fn concave_corner_holds_the_walker_outside_both_walls() {
+    //   z
+    //   ^   |  wall x = 2
+    //   |   |
+    //   +---+  wall z = 2       walker runs into the corner from (0, 0)
+    let mut s = Scene::default();
+    s.floor(50.0);
+    s.solid(Vec3::new(2.0, 0.0, -10.0), Vec3::new(2.2, 3.0, 2.2));
+    s.solid(Vec3::new(-10.0, 0.0, 2.0), Vec3::new(2.2, 3.0, 2.2));
+    let index = s.index();
+    let w = walker();
+    let mut p = Vec3::new(0.0, EYE, 0.0);
+    for i in 0..200 {
+        let motion = [
+            Vec3::new(1.0, 0.0, 1.0),
+            Vec3::new(1.0, 0.0, 0.2),
+            Vec3::new(0.2, 0.0, 1.0),
+        ][i % 3];
+        let next = w.step(&index, p, motion * 0.7);
+        assert!(
+            !index.is_blocked(p, next),
+            "step {i} crossed a wall: {p} -> {next}"
+        );
+        p = next;
+        assert!(
+            p.x <= 2.0 - 0.25 + 1e-4 && p.z <= 2.0 - 0.25 + 1e-4,
+            "step {i}: {p}"
+        );
+    }
+    assert!(p.x > 1.6 && p.z > 1.6, "reached the corner: {p}");
+}
+
+#[test]
+fn stairs_are_climbed_and_a_high_step_is_not() {
+    // Ten 18 cm steps, 30 cm deep, rising along +x from x = 1; then a 60 cm ledge.
+    let mut s = Scene::default();
+    s.floor(50.0);
+    for i in 0..10 {
+        let x = 1.0 + 0.3 * i as f32;
+        s.solid(
+            Vec3::new(x, 0.0, -2.0),
+            Vec3::new(x + 0.3, 0.18 * (i + 1) as f32, 2.0),
+        );
+    }
+    s.solid(Vec3::new(4.0, 0.0, -2.0), Vec3::new(6.0, 1.8, 2.0));
+    s.solid(Vec3::new(6.0, 0.0, -2.0), Vec3::new(7.0, 2.4, 2.0));
+    let index = s.index();
+    let w = walker();
+    let mut p = Vec3::new(0.0, EYE, 0.0);
+    let mut trace = vec![p];
+    for _ in 0..80 {
+        p = w.step(&index, p, Vec3::new(0.1, 0.0, 0.0));
+        trace.push(p);
+    }
+    assert!((p.y - (1.8 + EYE)).abs() < 1e-4, "on the landing: {p}");
+    assert!(
+        p.x < 6.0 - 0.25 + 1e-4,
+        "stopped before the 60 cm ledge: {p}"
+    );
+    for pair in trace.windows(2) {
+        assert!(
+            pair[1].y - pair[0].y <= 0.35 + 1e-4,
+            "no jump above the step height"
+        );
+        assert!(
+            !index.is_blocked(pair[0], pair[1]),
+            "{} -> {}",
+            pair[0],
+            pair[1]
+        );
+    }
+    // Walking back down: gravity takes it to the floor again.
+    for _ in 0..80 {
+        p = w.step(&index, p, Vec3::new(-0.1, 0.0, 0.0));
+    }
+    assert!((p.y - EYE).abs() < 1e-4 && p.x < 1.0, "{p}");
+}
+
+#[test]
+fn low_ceiling_and_overhang_refuse_the_move() {
+    // A slab from 1.0 to 1.2 m: the eye passes over it... no — it is in the body.
+    let mut s = Scene::default();
+    s.floor(50.0);
+    s.solid(Vec3::new(2.0, 1.0, -5.0), Vec3::new(4.0, 1.2, 5.0));
+    let index = s.index();
+    let w = walker();
+    let mut p = Vec3::new(0.0, EYE, 0.0);
+    for _ in 0..100 {
+        p = w.step(&index, p, Vec3::new(0.1, 0.0, 0.0));
+    }
+    assert!(p.x < 2.0 + 1e-4, "did not walk into the table: {p}");
+}
+
+#[test]
+fn walking_off_the_world_is_refused() {
+    let mut s = Scene::default();
+    s.floor(5.0);
+    let index = s.index();
+    let p = walker().step(&index, Vec3::new(4.0, EYE, 0.0), Vec3::new(3.0, 0.0, 0.0));
+    assert_eq!(p, Vec3::new(4.0, EYE, 0.0));
+}
+
+fn tunnelling(city: &City, steps: usize, seed: u64) {
+    let index = CollisionIndex::build(&city.inputs(), &CollisionOptions::default()).unwrap();
+    let w = walker();
+    let b = city.aabb();
+    let mut rng = Rng::new(seed);
+    let street = |rng: &mut Rng| loop {
+        let p = Vec3::new(
+            rng.range(b.min.x + 1.0, b.max.x - 1.0),
+            EYE,
+            rng.range(b.min.z + 1.0, b.max.z - 1.0),
+        );
+        let body = [
+            Vec3::ZERO,
+            Vec3::X * 0.3,
+            Vec3::NEG_X * 0.3,
+            Vec3::Z * 0.3,
+            Vec3::NEG_Z * 0.3,
+        ];
+        if body.iter().all(|&o| !city.inside_building(p + o)) {
+            return p;
+        }
+    };
+    let mut p = street(&mut rng);
+    let (mut moved, mut refused) = (0usize, 0usize);
+    for i in 0..steps {
+        if i % 100 == 0 {
+            p = street(&mut rng);
+        }
+        let angle = rng.range(0.0, std::f32::consts::TAU);
+        // Lengths log-uniform from 1 cm to 100 m.
+        let length = 0.01 * 10f32.powf(4.0 * rng.unit());
+        let next = w.step(&index, p, Vec3::new(angle.cos(), 0.0, angle.sin()) * length);
+        assert!(
+            index.brute_force_first_hit(p, next - p, 1.0).is_none(),
+            "step {i} went through a wall: {p} -> {next}"
+        );
+        assert!(
+            !city.inside_building(next),
+            "step {i} ended inside a building: {next}"
+        );
+        assert!(
+            (next.y - EYE).abs() < 1e-3,
+            "step {i} left the ground: {next}"
+        );
+        if next == p {
+            refused += 1;
+        } else {
+            moved += 1;
+        }
+        p = next;
+    }
+    assert!(moved > refused, "{moved} moved, {refused} refused");
+}
+
+#[test]
+fn no_tunnelling_through_a_city() {
+    tunnelling(&City::generate(3000, 7), 3000, 7);
+}
+
+/// The full-size run: `MESHWALK_TUNNEL_STEPS=1000000 cargo test --release
+/// -p meshwalk-spatial --test walker -- --ignored`.
+#[test]
+#[ignore = "long; run in release"]
+fn no_tunnelling_through_a_city_long() {
+    let steps = std::env::var("MESHWALK_TUNNEL_STEPS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(200_000);
+    tunnelling(&City::generate(20_000, 8), steps, 8);
+}
