@@ -5,6 +5,7 @@ mod convert;
 mod info;
 mod load_args;
 mod serve;
+mod simplify;
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -25,6 +26,8 @@ enum Command {
     Info(info::InfoArgs),
     /// Convert a model to another format (chosen by the output's extension).
     Convert(convert::ConvertArgs),
+    /// Simplify every object of a model (QEM half-edge collapse, feature edges kept).
+    Simplify(simplify::SimplifyArgs),
     /// Serve a site folder over HTTP, on this machine or (with --host 0.0.0.0) the LAN.
     Serve(serve::ServeArgs),
 }
@@ -35,6 +38,7 @@ fn main() -> ExitCode {
         Command::Info(args) => info::run(&args),
         Command::Convert(args) => convert::run(&args),
         Command::Serve(args) => serve::run(&args),
+        Command::Simplify(args) => simplify::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -210,3 +210,72 @@ fn serve_refuses_a_missing_site_in_one_line() {
         "error: cannot open the site folder no/such/site: No such file or directory (os error 2)"
     );
 }
+
+fn shared(relative: &str) -> Option<String> {
+    let path = workspace().join("../shared").join(relative);
+    if path.exists() {
+        Some(path.display().to_string())
+    } else {
+        eprintln!("skipping: {} not found", path.display());
+        None
+    }
+}
+
+fn triangles_in(file: &str) -> u64 {
+    let output = meshwalk(&["info", "--json", file]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report: serde_json::Value = serde_json::from_str(&stdout(&output)).unwrap();
+    report["triangles"].as_u64().unwrap()
+}
+
+#[test]
+fn simplify_reaches_a_ratio_and_reports_it() {
+    let Some(fandisk) = shared("models/fandisk.obj") else {
+        return;
+    };
+    let dir = TempDir::new("simplify");
+    let out = dir.join("fandisk.glb");
+    let output = meshwalk(&["simplify", &fandisk, &out, "--ratio", "0.1"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let message = stderr(&output);
+    assert!(
+        message.contains("12946 → 1294 triangles (10.0 %)"),
+        "{message}"
+    );
+    assert!(
+        message.contains("of the bounding-box diagonal"),
+        "{message}"
+    );
+    assert_eq!(triangles_in(&out), 1294);
+}
+
+#[test]
+fn simplify_writes_one_file_per_level() {
+    let Some(spot) = shared("models/spot.obj") else {
+        return;
+    };
+    let dir = TempDir::new("lods");
+    let output = meshwalk(&[
+        "simplify",
+        &spot,
+        &dir.join("spot.glb"),
+        "--lods",
+        "0.5,0.25,0.1",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let counts: Vec<u64> = (1..=3)
+        .map(|level| triangles_in(&dir.join(&format!("spot-lod{level}.glb"))))
+        .collect();
+    assert_eq!(counts, [2928, 1464, 586]);
+}
+
+#[test]
+fn simplify_rejects_rising_levels() {
+    let output = meshwalk(&["simplify", CAMPUS, "x.glb", "--lods", "0.5,0.6"]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(
+        stderr(&output).contains("--lods needs decreasing fractions"),
+        "{}",
+        stderr(&output)
+    );
+}

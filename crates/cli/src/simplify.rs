@@ -1,0 +1,170 @@
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::bail;
+use clap::Args;
+use meshwalk_mesh::Scene;
+use meshwalk_simplify::{
+    simplify, SimplifyOptions, Target, DEFAULT_CREASE_ANGLE_DEG, DEFAULT_FEATURE_WEIGHT,
+};
+
+use crate::load_args::LoadArgs;
+
+/// `meshwalk simplify IN OUT`.
+#[derive(Args, Debug)]
+pub struct SimplifyArgs {
+    /// The model to simplify (.obj, .3ds, .gltf, .glb, .ply).
+    pub input: PathBuf,
+    /// Where to write the result (.glb or .obj); with --lods, one file per level,
+    /// named OUT-lod1, OUT-lod2, ….
+    pub output: PathBuf,
+    /// Keep this fraction of each object's triangles (default 0.5 when no target is given).
+    #[arg(long, group = "target")]
+    pub ratio: Option<f32>,
+    /// Keep about this many triangles in all, shared among objects by their size.
+    #[arg(long, group = "target")]
+    pub triangles: Option<usize>,
+    /// Collapse while the error stays under this fraction of the scene's bounding-box
+    /// diagonal (e.g. 0.001).
+    #[arg(long, group = "target")]
+    pub max_error: Option<f32>,
+    /// Several levels in one run, each simplified from the previous: fractions of the
+    /// original's triangles, decreasing (e.g. 0.5,0.25,0.1).
+    #[arg(long, group = "target", value_delimiter = ',')]
+    pub lods: Option<Vec<f32>>,
+    /// The paper's W_a: how much costlier it is to collapse a feature edge (boundary,
+    /// crease, material border, UV or normal seam) than an ordinary one.
+    #[arg(long, default_value_t = DEFAULT_FEATURE_WEIGHT)]
+    pub feature_weight: f32,
+    /// Edges whose faces meet at more than this dihedral angle (degrees) are creases.
+    #[arg(long, default_value_t = DEFAULT_CREASE_ANGLE_DEG)]
+    pub crease_angle: f32,
+    /// Replace existing outputs.
+    #[arg(long)]
+    pub force: bool,
+    #[command(flatten)]
+    pub load: LoadArgs,
+}
+
+pub fn run(args: &SimplifyArgs) -> anyhow::Result<()> {
+    let loaded = args.load.load(&args.input)?;
+    let original = loaded.scene;
+    match &args.lods {
+        Some(ratios) => {
+            check_lod_ratios(ratios)?;
+            let mut previous = (original.clone(), 1.0);
+            for (level, &ratio) in ratios.iter().enumerate() {
+                let step = Target::Ratio(ratio / previous.1);
+                let simplified = simplify_scene(&previous.0, step, args)?;
+                let output = level_path(&args.output, level + 1);
+                report(&original, &simplified, &output, args)?;
+                previous = (simplified, ratio);
+            }
+        }
+        None => {
+            let target = match (args.ratio, args.triangles, args.max_error) {
+                (_, Some(n), _) => Target::Triangles(n),
+                (_, _, Some(e)) => Target::MaxError(e),
+                (ratio, _, _) => Target::Ratio(ratio.unwrap_or(0.5)),
+            };
+            let simplified = simplify_scene(&original, target, args)?;
+            report(&original, &simplified, &args.output, args)?;
+        }
+    }
+    Ok(())
+}
+
+fn check_lod_ratios(ratios: &[f32]) -> anyhow::Result<()> {
+    let decreasing = ratios.windows(2).all(|w| w[1] < w[0]);
+    if ratios.is_empty() || !decreasing || ratios.iter().any(|&r| !(r > 0.0 && r < 1.0)) {
+        bail!("--lods needs decreasing fractions between 0 and 1, e.g. 0.5,0.25,0.1");
+    }
+    Ok(())
+}
+
+/// `campus.glb` level 2 → `campus-lod2.glb`.
+fn level_path(output: &Path, level: usize) -> PathBuf {
+    let stem = output
+        .file_stem()
+        .map_or("lod".into(), |s| s.to_string_lossy().into_owned());
+    let extension = output
+        .extension()
+        .map_or("glb".into(), |e| e.to_string_lossy().into_owned());
+    output.with_file_name(format!("{stem}-lod{level}.{extension}"))
+}
+
+/// Simplifies every object. A triangle budget is shared by object size; an error bound
+/// relative to the scene becomes one relative to each object's own diagonal.
+fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow::Result<Scene> {
+    let started = Instant::now();
+    let mut worst_error = 0.0f32;
+    let mut short_of_target = Vec::new();
+    let scene_diagonal = scene.aabb().diagonal();
+    let total = scene.triangle_count().max(1);
+    let mut result = scene.clone();
+    let mut last_report = Instant::now();
+    for (i, object) in result.objects.iter_mut().enumerate() {
+        let object_target = match target {
+            Target::Triangles(n) => Target::Triangles(n * object.mesh.triangle_count() / total),
+            Target::MaxError(e) => {
+                let diagonal = object.mesh.aabb().diagonal();
+                Target::MaxError(if diagonal > 0.0 {
+                    e * scene_diagonal / diagonal
+                } else {
+                    e
+                })
+            }
+            ratio => ratio,
+        };
+        let options = SimplifyOptions {
+            target: object_target,
+            feature_weight: args.feature_weight,
+            crease_angle_deg: args.crease_angle,
+            ..SimplifyOptions::default()
+        };
+        let simplified = simplify(&object.mesh, &options)
+            .map_err(|e| anyhow::anyhow!("object `{}`: {e}", object.name))?;
+        if scene_diagonal > 0.0 {
+            let object_diagonal = object.mesh.aabb().diagonal();
+            worst_error = worst_error.max(simplified.error * object_diagonal / scene_diagonal);
+        }
+        if !simplified.target_reached {
+            short_of_target.push(object.name.clone());
+        }
+        object.mesh = simplified.mesh;
+        if last_report.elapsed().as_secs_f32() > 1.0 {
+            eprintln!("  {} of {} objects", i + 1, scene.objects.len());
+            last_report = Instant::now();
+        }
+    }
+    eprintln!(
+        "simplified in {:.1} ms; error {:.5} of the bounding-box diagonal",
+        started.elapsed().as_secs_f64() * 1e3,
+        worst_error
+    );
+    if let Some(first) = short_of_target.first() {
+        eprintln!(
+            "note: {} objects (e.g. `{first}`) stopped short of the target: further collapses \
+             would flip faces, tear seams or break the surface",
+            short_of_target.len()
+        );
+    }
+    Ok(result)
+}
+
+fn report(
+    original: &Scene,
+    simplified: &Scene,
+    output: &Path,
+    args: &SimplifyArgs,
+) -> anyhow::Result<()> {
+    meshwalk_io::save(simplified, output, args.force)?;
+    let before = original.triangle_count();
+    let after = simplified.triangle_count();
+    eprintln!(
+        "wrote {}: {before} → {after} triangles ({:.1} %)",
+        output.display(),
+        100.0 * after as f64 / before.max(1) as f64
+    );
+    Ok(())
+}
