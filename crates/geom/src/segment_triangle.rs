@@ -3,8 +3,9 @@
 //! With T = O − V0, E1 = V1 − V0, E2 = V2 − V0, P = D × E2, Q = T × E1 and
 //! det = P · E1, the hit is at t = (Q · E2) / det with barycentrics u = (T · P) / det,
 //! v = (D · Q) / det. The tests run on the undivided numerators, in the paper's order,
-//! so a rejected triangle costs no division: |det| ≈ 0 (parallel), u ∉ [0, det],
-//! v < 0 or u + v > det, t outside the segment. Both faces are hit (walls are walls
+//! so a rejected triangle costs no division: det = 0 (parallel), u ∉ [0, det],
+//! v < 0 or u + v > det, t outside the segment, and last |det| small relative to the
+//! lengths involved (nearly parallel: t would be rounding noise). Both faces are hit (walls are walls
 //! from either side).
 
 use glam::Vec3;
@@ -44,8 +45,7 @@ pub fn moller_trumbore(
     let e2 = triangle.c - triangle.a;
     let p = direction.cross(e2);
     let det = p.dot(e1);
-    let scale = direction.length_squared() * e1.length_squared() * e2.length_squared();
-    if det * det <= PARALLEL_SINE_SQ * scale || scale == 0.0 {
+    if det == 0.0 {
         return None;
     }
     // Flip so that det > 0; u, v and t keep their signs relative to det.
@@ -66,6 +66,13 @@ pub fn moller_trumbore(
     }
     let t = e2.dot(q);
     if t < 0.0 || t > t_max * det {
+        return None;
+    }
+    // The relative half of the |det| ≈ 0 test, last because it costs three more
+    // products and the barycentric tests above already reject nearly every parallel
+    // case (their interval [0, det] is tiny).
+    let scale = direction.length_squared() * e1.length_squared() * e2.length_squared();
+    if det * det <= PARALLEL_SINE_SQ * scale {
         return None;
     }
     let inv = 1.0 / det;

@@ -435,8 +435,8 @@ fn clip(b: &Aabb, origin: Vec3, delta: Vec3) -> Option<(f32, f32)> {
     (near <= far).then_some((near, far))
 }
 
-/// 1.5 × the median longest edge of a sample of triangle boxes, so a cell holds a few
-/// triangles of a wall; grown when the grid would have more columns than four per
+/// 1.5 × the median of √(2 · area) over a sample of triangles (the side of the quad a
+/// triangle is half of), so a cell holds a few triangles of a wall; grown when the grid would have more columns than four per
 /// triangle (a sparse scene of small parts).
 fn auto_cell_size(tris: &[[Vec3; 3]], bounds: &Aabb) -> f32 {
     if tris.is_empty() {
@@ -446,7 +446,7 @@ fn auto_cell_size(tris: &[[Vec3; 3]], bounds: &Aabb) -> f32 {
     let mut extents: Vec<f32> = tris
         .iter()
         .step_by(stride)
-        .map(|t| Triangle::new(t[0], t[1], t[2]).aabb().size().max_element())
+        .map(|t| (2.0 * Triangle::new(t[0], t[1], t[2]).area()).sqrt())
         .collect();
     let mid = extents.len() / 2;
     let median = *extents.select_nth_unstable_by(mid, f32::total_cmp).1;
