@@ -16,7 +16,9 @@
 //! ground within it refuses the move, so the walker does not leave the world).
 //!
 //! Every piece of the eye's path is a swept segment, so a 100 m frame into a wall ends
-//! in front of it. A wall met at a grazing angle beyond the swept length can end up
+//! in front of it; and when the walk slid, the chord from start to end is checked too
+//! (a slide around a building's corner can make it cut another wall), falling back to
+//! the first straight leg. A wall met at a grazing angle beyond the swept length can end up
 //! closer than r to the eye (never through it); pushing the body out of such walls is
 //! left for later.
 
@@ -119,8 +121,14 @@ impl Walker {
             0.0,
         );
         let mut pos = eye;
+        let mut first_leg = eye;
+        let mut legs = 0u32;
         let mut motion = Vec3::new(desired_motion.x, 0.0, desired_motion.z);
         for _ in 0..o.max_slides.max(1) {
+            if legs == 1 {
+                first_leg = pos;
+            }
+            legs += 1;
             let length = motion.length();
             if length < 1e-6 {
                 break;
@@ -156,7 +164,19 @@ impl Walker {
                 rest - wall * rest.dot(wall)
             };
         }
-        self.settle(index, eye, pos)
+        let end = self.settle(index, eye, pos);
+        // A path that slid around a corner can have its chord eye → end cut a wall of
+        // another building, which a frame-to-frame renderer (or a replay that
+        // interpolates) would show as passing through it: keep only the first,
+        // straight leg then.
+        if legs > 1 && end != eye && index.is_blocked(eye, end) {
+            let end = self.settle(index, eye, first_leg);
+            if end != eye && index.is_blocked(eye, end) {
+                return eye;
+            }
+            return end;
+        }
+        end
     }
 
     /// Puts `pos` (reached from `eye` by free horizontal sweeps) on the ground below it,
