@@ -62,6 +62,8 @@ pub(crate) struct Building {
     pub(crate) roof: Roof,
     /// A columned porch with a wide canopy instead of a plain door canopy.
     pub(crate) portico: bool,
+    /// A balcony under every upper-storey window of the long façades.
+    pub(crate) balconies: bool,
 }
 
 /// A built building: its object, its steps' object, and where the steps meet the
@@ -252,6 +254,13 @@ impl Building {
             };
             self.roof.build(buffer, self.wall, &top, detail);
         });
+        if self.balconies {
+            for (side, (us, _)) in Side::ALL.iter().zip(&stations) {
+                if self.side_length(*side) >= self.size.0.max(self.size.1) {
+                    buffer.with_frame(frame * self.facade_frame(*side), |b| self.balconies(b, us));
+                }
+            }
+        }
         let (us, door_bay) = &stations[Side::ALL
             .iter()
             .position(|&s| s == self.entrance)
@@ -323,6 +332,39 @@ impl Building {
             }
         }
         points
+    }
+
+    /// Balconies in wall coordinates: a slab at each upper floor in front of each
+    /// window column, a railing on three sides; all closed boxes reaching into the wall.
+    fn balconies(&self, buffer: &mut MeshBuffer, us: &[f64]) {
+        let bays = (us.len() - 1) / 3;
+        for k in 1..self.storeys {
+            let floor = PLINTH_M + k as f64 * self.storey_m;
+            for b in 0..bays {
+                let (u0, u1) = (us[3 * b + 1] - 0.4, us[3 * b + 2] + 0.4);
+                let p = |u: f64, v: f64, z: f64| DVec3::new(u, v, z);
+                buffer.cuboid(
+                    Surface::Concrete,
+                    p(u0, floor - 0.15, -0.05),
+                    p(u1, floor, 1.2),
+                );
+                buffer.cuboid(
+                    Surface::Metal,
+                    p(u0, floor - 0.03, 1.12),
+                    p(u1, floor + 1.0, 1.2),
+                );
+                buffer.cuboid(
+                    Surface::Metal,
+                    p(u0, floor - 0.02, -0.05),
+                    p(u0 + 0.06, floor + 0.98, 1.15),
+                );
+                buffer.cuboid(
+                    Surface::Metal,
+                    p(u1 - 0.06, floor - 0.02, -0.05),
+                    p(u1, floor + 0.98, 1.15),
+                );
+            }
+        }
     }
 
     fn properties(&self) -> Vec<(&'static str, String)> {

@@ -7,7 +7,8 @@
 //! doorways, entrance steps, and flat, gabled or vaulted roofs; roads, paths, a plaza
 //! with a fountain, lawns, a lake with a stone bank, a raised terrace with a flight of
 //! steps, a campus wall with a gate, street lamps, benches and several hundred trees:
-//! about 1.4 million triangles at the default detail. Every building is a closed solid.
+//! about 1.3 million triangles at the default detail, generated in well under a second
+//! (release build). Every building is a closed solid.
 //!
 //! ```
 //! use meshwalk_campus::{generate, CampusOptions};
@@ -74,7 +75,7 @@ pub struct CampusOptions {
     /// Seeds tree placement and shapes; the same seed gives the same bytes.
     pub seed: u64,
     /// Scales the number of trees and the tessellation of curved things and of the
-    /// ground; 1 is the demo (about 1.4 M triangles). Below ½ windows lose their frames
+    /// ground; 1 is the demo (about 1.3 M triangles). Below ½ windows lose their frames
     /// (for fast tests); buildings keep their layout at every detail.
     pub detail: f64,
 }
@@ -103,9 +104,11 @@ pub struct Georeference {
     pub heading_deg: f64,
 }
 
-/// The campus site: the grounds of Zhejiang University of Technology's Pingfeng campus
-/// in Hangzhou (the paper's authors' university), 30.2295° N, 120.0392° E, about 12 m
-/// above the ellipsoid; the campus grid is turned 8° clockwise from north.
+/// The campus site: west Hangzhou, by Zhejiang University of Technology's Pingfeng
+/// campus (the paper's authors' university), 30.2295° N, 120.0392° E. The altitude is
+/// plausible rather than surveyed: ground a few metres above sea level plus the local
+/// geoid height. The campus grid is turned 8° clockwise from north, as real campus
+/// grids rarely follow the meridian, so a viewer that forgets the heading shows it.
 pub const GEOREFERENCE: Georeference = Georeference {
     latitude_deg: 30.2295,
     longitude_deg: 120.0392,

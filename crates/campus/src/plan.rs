@@ -185,6 +185,7 @@ fn building(
         wall,
         roof,
         portico: false,
+        balconies: false,
     }
 }
 
@@ -210,6 +211,7 @@ pub(crate) fn buildings() -> Vec<Building> {
         door_head_m: 2.4,
         window_m: 1.5,
         bay_m: 3.3,
+        balconies: true,
         ..building(
             name,
             description,

@@ -373,7 +373,7 @@ fn tree(
                 });
             }
             let centre = DVec3::Y * (trunk + 2.2 * scale);
-            for _ in 0..6 {
+            for _ in 0..8 {
                 let offset = DVec3::new(
                     rng.range(-1.8, 1.8),
                     rng.range(-0.6, 0.9),
@@ -404,7 +404,7 @@ fn tree(
                 trunk + 1.5,
                 10,
             );
-            for (y, r) in [(3.4, 1.8), (4.9, 1.45), (6.2, 1.0)] {
+            for (y, r) in [(3.0, 1.9), (4.3, 1.7), (5.5, 1.35), (6.6, 0.9)] {
                 let radii = DVec3::new(r, r * 0.85, r) * scale;
                 lump(
                     buffer,
@@ -456,7 +456,7 @@ fn tree(
                     10,
                 );
             });
-            for _ in 0..3 {
+            for _ in 0..4 {
                 let offset = DVec3::new(
                     rng.range(-1.2, 1.2),
                     rng.range(4.6, 5.2),

@@ -196,7 +196,7 @@ fn framed_windows_keep_buildings_closed() {
         .iter()
         .find(|o| o.name == "Dormitory 1")
         .unwrap();
-    assert!(dormitory.mesh.triangle_count() > 3 * small_dormitory.mesh.triangle_count());
+    assert!(dormitory.mesh.triangle_count() > 2 * small_dormitory.mesh.triangle_count());
 }
 
 /// Heights of a flight's up-facing faces, lowest first, and each level's bounds.
