@@ -23,7 +23,7 @@
 
 use meshwalk_geom::DVec3;
 
-use crate::weld::{Topology, NONE};
+use crate::weld::{Fans, Topology, NONE};
 
 /// The vertex lies on a boundary or non-manifold edge.
 pub(crate) const BORDER: u8 = 1;
@@ -46,59 +46,100 @@ pub(crate) fn face_normal(topology: &Topology, t: usize) -> DVec3 {
     (p(1) - p(0)).cross(p(2) - p(0))
 }
 
-/// Classifies every edge of `topology`; `crease_cos` is the cosine of the crease angle.
-pub(crate) fn classify(topology: &Topology, crease_cos: f64) -> Classified {
+/// Most corners around one vertex read into the local buffer of [`classify`]; a vertex
+/// with more falls back to reading the corner arrays directly.
+const FAN_BUFFER: usize = 64;
+
+/// Classifies every edge of `topology` (whose `fans` must be current); `unit_normals`
+/// are the faces' unit normals (zero for a degenerate face) and `crease_cos` is the
+/// cosine of the crease angle.
+///
+/// The half-edge a → b of triangle t is matched within the fan of a: another triangle
+/// holds the edge iff a's next or previous corner in it is b. A consistently wound
+/// manifold edge is decided once, from its half-edge with a < b.
+pub(crate) fn classify(
+    topology: &Topology,
+    fans: &Fans,
+    unit_normals: &[DVec3],
+    crease_cos: f64,
+) -> Classified {
     let mut flags = vec![0u8; topology.position.len()];
     let mut constrained = Vec::new();
-    let cv = &topology.corner_vertex;
     let ca = &topology.corner_attribute;
-    let normals: Vec<DVec3> = (0..topology.triangle_count())
-        .map(|t| face_normal(topology, t))
-        .collect();
-    for c in 0..cv.len() as u32 {
-        let t = (c / 3) as usize;
-        let (c_b, _) = Topology::others(c);
-        let (a, b) = (cv[c as usize], cv[c_b]);
-        // Triangles other than t on the edge a–b, found through a's corner list.
-        let mut count = 0;
-        let mut other = NONE;
-        let mut other_b = 0;
-        let mut d = topology.head[a as usize];
-        while d != NONE {
-            if d / 3 != c / 3 {
-                let (d1, d2) = Topology::others(d);
-                if cv[d1] == b || cv[d2] == b {
-                    count += 1;
-                    other = d;
-                    other_b = if cv[d1] == b { d1 } else { d2 };
+    let mut next_of = [0u32; FAN_BUFFER];
+    let mut prev_of = [0u32; FAN_BUFFER];
+    for a in 0..topology.position.len() as u32 {
+        let fan = fans.of(a);
+        let buffered = fan.len() <= FAN_BUFFER;
+        if buffered {
+            for (i, e) in fan.iter().enumerate() {
+                next_of[i] = e.next;
+                prev_of[i] = e.prev;
+            }
+        }
+        let neighbours = |i: usize| {
+            if buffered {
+                (next_of[i], prev_of[i])
+            } else {
+                (fan[i].next, fan[i].prev)
+            }
+        };
+        for (i, e) in fan.iter().enumerate() {
+            let c = e.corner;
+            let t = (c / 3) as usize;
+            let (c_b, _) = Topology::others(c);
+            let b = neighbours(i).0;
+            // Other triangles on a–b: (count, the last one's a corner, whether it runs
+            // b → a as consistent winding has it).
+            let mut count = 0;
+            let mut other = NONE;
+            let mut consistent = false;
+            for (j, f) in fan.iter().enumerate() {
+                if j != i {
+                    let (n, p) = neighbours(j);
+                    if p == b || n == b {
+                        count += 1;
+                        other = f.corner;
+                        consistent = p == b;
+                    }
                 }
             }
-            d = topology.next[d as usize];
-        }
-        let (border, feature, constraint) = match count {
-            0 => (true, true, true),
-            1 => {
-                let s = (other / 3) as usize;
-                // Consistent winding walks the shared edge b → a in s.
-                let consistent = Topology::others(other).1 == other_b;
-                let seam = ca[c as usize] != ca[other as usize] || ca[c_b] != ca[other_b];
-                let material = topology.material[t] != topology.material[s];
-                let (n_t, n_s) = (normals[t], normals[s]);
-                let lengths = n_t.length() * n_s.length();
-                let crease = lengths > 0.0 && n_t.dot(n_s) < crease_cos * lengths;
-                (
-                    !consistent,
-                    !consistent || seam || material || crease,
-                    seam || material,
-                )
+            if count == 1 && consistent && a > b {
+                continue;
             }
-            _ => (true, true, false),
-        };
-        let bits = (u8::from(border) * BORDER) | (u8::from(feature) * FEATURE);
-        flags[a as usize] |= bits;
-        flags[b as usize] |= bits;
-        if constraint {
-            constrained.push((c, count == 0));
+            let (border, feature, constraint) = match count {
+                0 => (true, true, true),
+                1 => {
+                    let s = (other / 3) as usize;
+                    let (_, other_prev) = Topology::others(other);
+                    let other_b = if consistent {
+                        other_prev
+                    } else {
+                        Topology::others(other).0
+                    };
+                    let seam = ca[c as usize] != ca[other as usize] || ca[c_b] != ca[other_b];
+                    let material = topology.material[t] != topology.material[s];
+                    let (n_t, n_s) = (unit_normals[t], unit_normals[s]);
+                    let crease =
+                        n_t != DVec3::ZERO && n_s != DVec3::ZERO && n_t.dot(n_s) < crease_cos;
+                    if consistent && (seam || material) {
+                        // The edge's other side, b → a in s, gets its own plane.
+                        constrained.push((other_b as u32, false));
+                    }
+                    (
+                        !consistent,
+                        !consistent || seam || material || crease,
+                        seam || material,
+                    )
+                }
+                _ => (true, true, false),
+            };
+            let bits = (u8::from(border) * BORDER) | (u8::from(feature) * FEATURE);
+            flags[a as usize] |= bits;
+            flags[b as usize] |= bits;
+            if constraint {
+                constrained.push((c, count == 0));
+            }
         }
     }
     Classified { flags, constrained }

@@ -1,29 +1,35 @@
-//! Greedy half-edge collapse ordered by quadric error (the paper's §2, eq. 4 and 6).
+//! Half-edge collapse ordered by quadric error, in passes (the paper's §2, eq. 4 and 6;
+//! the pass structure is meshoptimizer's, `simplifier.cpp`).
 //!
-//! Every live welded vertex x keeps its cheapest outgoing collapse x → y over its
-//! neighbours y, costed at y (half-edge collapse: no new vertex). The candidates of all
-//! vertices sit in a binary min-heap with *lazy invalidation*: an entry carries the
-//! version of its vertex, and any change to the vertex's best candidate bumps the version
-//! and pushes a fresh entry, so stale ones are dropped when popped. Both directions of
-//! an edge are candidates because each endpoint proposes its own.
+//! A pass:
+//! 1. rebuilds the vertex fans (flat arrays, [`Fans`]) from the live triangles;
+//! 2. lets every vertex x propose its cheapest collapse x → y over its neighbours,
+//!    costed at y (one quadric evaluation per directed edge);
+//! 3. sorts the proposals by cost (radix sort on the f32 bits: exact order up to f32,
+//!    ties in vertex order — deterministic);
+//! 4. applies them cheapest first. A collapse *locks* both its endpoints for the rest of
+//!    the pass, so each vertex moves or receives at most once, and the cost of every
+//!    proposal whose endpoints are both unlocked is still exact. Validity (link
+//!    condition, flips, seams) is tested only for the proposal about to be applied;
+//! 5. stops at the triangle target, the error bound, or when proposals get dearer than
+//!    1.5× the cost at which the pass would have met its goal (so that a pass does not
+//!    run far ahead of the greedy order);
+//! 6. remaps the corners and drops the triangles that collapsed.
 //!
-//! Invariants kept between collapses:
-//! - `best_target[x]` / `best_cost[x]` is x's cheapest candidate by cost alone (validity
-//!   is checked when popped), or `NONE` / ∞ when x was found to have no valid collapse;
-//!   the heap holds an entry with x's current version iff `best_target[x] != NONE`.
-//! - Collapsing w → u changes only u's quadric, so only candidates *into or out of* u
-//!   change cost: u is re-evaluated in full, and each neighbour x of u compares its
-//!   current best against x → u (or is re-evaluated in full when its best went to w or u).
-//! - No allocation per collapse: scratch vectors live on the engine.
+//! Within a pass the fans are those of the pass start; the current mesh is those fans
+//! read through `vertex_remap` (w → u for each collapse done), skipping triangles that
+//! became degenerate. That is exact for the two unlocked endpoints of a proposal: no
+//! vertex has been merged into either of them, so their pass-start fans, remapped, are
+//! their current fans.
 
-use std::cmp::Ordering;
+use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 use meshwalk_geom::DVec3;
 
 use crate::classify::{classify, face_normal, BORDER, FEATURE};
 use crate::quadric::Quadric;
-use crate::weld::{Topology, NONE};
+use crate::weld::{FanEntry, Fans, Topology, NONE};
 use crate::Stop;
 
 /// meshoptimizer's flip threshold: a face may turn by at most ~75° (cos = 0.25) in one
@@ -44,43 +50,14 @@ const BORDER_PLANE_WEIGHT: f64 = 10.0;
 const MAX_COPIES: usize = 16;
 
 /// When a vertex's cheapest collapse is refused, this many of its next cheapest are
-/// tried before it waits for its neighbourhood to change. Refusals come in runs (a fan
-/// whose every collapse would flip), so trying all of a high-valence vertex's
-/// neighbours costs much and rarely finds one.
+/// tried. Refusals come in runs (a fan whose every collapse would flip), so trying all
+/// of a high-valence vertex's neighbours costs much and rarely finds one.
 const MAX_TRIES: usize = 8;
 
-#[derive(Clone, Copy)]
-struct Entry {
-    key: f64,
-    vertex: u32,
-    version: u32,
-}
-
-impl Ord for Entry {
-    /// Reversed so that `BinaryHeap` pops the cheapest; ties go to the lower vertex, so
-    /// the order never depends on anything but the input.
-    fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .key
-            .total_cmp(&self.key)
-            .then(other.vertex.cmp(&self.vertex))
-            .then(other.version.cmp(&self.version))
-    }
-}
-
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl PartialEq for Entry {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-
-impl Eq for Entry {}
+/// A pass stops once proposals cost more than this times the cost of the proposal at
+/// which the pass's goal would be met if none were locked (meshoptimizer's factor): with
+/// about a third of proposals locked by earlier ones, the goal's cost is reached early.
+const PASS_ERROR_FACTOR: f64 = 1.5;
 
 /// What a run asks for.
 pub(crate) struct Settings {
@@ -94,56 +71,92 @@ pub(crate) struct Settings {
 
 /// What a run produced.
 pub(crate) struct Outcome {
+    /// The live triangles only, in input order.
     pub(crate) topology: Topology,
-    pub(crate) live_triangle: Vec<bool>,
-    pub(crate) live_triangles: usize,
     /// Largest raw cost among the collapses done.
     pub(crate) max_cost: f64,
     pub(crate) stop: Stop,
 }
 
+/// A collapse target's position, `quadric[v].eval(position[v])` (what v's own merged
+/// faces cost where it stands) and its quadric's weight.
+#[derive(Clone, Copy)]
+struct TargetData {
+    position: DVec3,
+    own_cost: f64,
+    weight: f64,
+}
+
+/// A vertex's proposal: collapse `from` onto `to` at heap `key`.
+#[derive(Clone, Copy)]
+struct Proposal {
+    key: f64,
+    from: u32,
+    to: u32,
+}
+
 pub(crate) struct Engine {
     topo: Topology,
+    fans: Fans,
     quadric: Vec<Quadric>,
-    /// `quadric[v].eval(position[v])`: what v's own merged faces cost where it stands.
-    own_cost: Vec<f64>,
+    /// What a collapse onto v reads of v, in one cache line.
+    target: Vec<TargetData>,
     flags: Vec<u8>,
-    live_vertex: Vec<bool>,
-    live_triangle: Vec<bool>,
+    /// Welded vertex → the vertex it collapsed onto in this pass (itself if none).
+    vertex_remap: Vec<u32>,
+    /// Input vertex (attribute copy) → the copy it became in this pass.
+    attribute_remap: Vec<u32>,
+    /// Entries of `attribute_remap` changed in this pass.
+    attribute_changed: Vec<u32>,
+    /// Vertices collapsed in this pass.
+    collapsed: Vec<u32>,
+    locked: Vec<bool>,
+    /// Vertices whose every collapse was refused; they propose nothing until a collapse
+    /// changes their neighbourhood (or a relaxed pass looks at everything once more).
+    refused: Vec<bool>,
     live_triangles: usize,
-    version: Vec<u32>,
-    best_target: Vec<u32>,
-    best_cost: Vec<f64>,
-    heap: BinaryHeap<Entry>,
     mark: Vec<u32>,
     stamp: u32,
     /// Attribute copy of the removed vertex → copy of the kept one, for the collapse that
     /// the last successful [`Engine::valid`] checked.
     map: Vec<(u32, u32)>,
-    candidates: Vec<(f64, f64, u32)>,
-    touched: Vec<u32>,
+    proposals: Vec<Proposal>,
+    sort_keys: Vec<u32>,
+    order: Vec<u32>,
+    order_scratch: Vec<u32>,
+    alternatives: Vec<(f64, f64, u32)>,
+    deferred: BinaryHeap<Reverse<(u64, u32, u32)>>,
     feature_weight: f64,
     max_cost_done: f64,
+    max_key_done: f64,
     keep_seams: bool,
-    collapses_since_rescan: usize,
+    stats: [usize; 4],
 }
 
 impl Engine {
     pub(crate) fn new(topo: Topology, settings: &Settings) -> Engine {
         let n = topo.position.len();
-        let classified = classify(&topo, settings.crease_cos);
+        let mut fans = Fans::default();
+        fans.rebuild(&topo.corner_vertex, n);
+        let triangles = topo.triangle_count();
+        let mut unit_normals = Vec::with_capacity(triangles);
         let mut quadric = vec![Quadric::default(); n];
-        for t in 0..topo.triangle_count() {
+        for t in 0..triangles {
             let normal = face_normal(&topo, t);
             let length = normal.length();
             if length > 0.0 {
+                let unit = normal / length;
+                unit_normals.push(unit);
                 let p0 = topo.position[topo.corner_vertex[3 * t] as usize];
-                let q = Quadric::from_plane(normal / length, p0, 0.5 * length);
+                let q = Quadric::from_plane(unit, p0, 0.5 * length);
                 for k in 0..3 {
                     quadric[topo.corner_vertex[3 * t + k] as usize].add(&q);
                 }
+            } else {
+                unit_normals.push(DVec3::ZERO);
             }
         }
+        let classified = classify(&topo, &fans, &unit_normals, settings.crease_cos);
         for &(c, border) in &classified.constrained {
             let t = (c / 3) as usize;
             let (c_b, _) = Topology::others(c);
@@ -152,9 +165,10 @@ impl Engine {
                 topo.corner_vertex[c_b] as usize,
             );
             let edge = topo.position[b] - topo.position[a];
-            let Some(normal) = face_normal(&topo, t).try_normalize() else {
+            let normal = unit_normals[t];
+            if normal == DVec3::ZERO {
                 continue;
-            };
+            }
             let Some(perpendicular) = edge.cross(normal).try_normalize() else {
                 continue;
             };
@@ -163,49 +177,52 @@ impl Engine {
             quadric[a].add(&q);
             quadric[b].add(&q);
         }
-        let live_triangles = topo.triangle_count();
-        let own_cost = quadric
+        let target = quadric
             .iter()
             .zip(&topo.position)
-            .map(|(q, &p)| q.eval(p))
+            .map(|(q, &position)| TargetData {
+                position,
+                own_cost: q.eval(position),
+                weight: q.weight,
+            })
             .collect();
-        let mut engine = Engine {
+        Engine {
+            fans,
             quadric,
-            own_cost,
+            target,
             flags: classified.flags,
-            live_vertex: topo.head.iter().map(|&h| h != NONE).collect(),
-            live_triangle: vec![true; live_triangles],
-            live_triangles,
-            version: vec![0; n],
-            best_target: vec![NONE; n],
-            best_cost: vec![f64::INFINITY; n],
-            heap: BinaryHeap::with_capacity(4 * n),
+            vertex_remap: (0..n as u32).collect(),
+            attribute_remap: (0..topo.attribute_count as u32).collect(),
+            attribute_changed: Vec::new(),
+            collapsed: Vec::new(),
+            locked: vec![false; n],
+            refused: vec![false; n],
+            live_triangles: topo.triangle_count(),
             mark: vec![0; n],
             stamp: 0,
             map: Vec::with_capacity(MAX_COPIES),
-            candidates: Vec::with_capacity(64),
-            touched: Vec::with_capacity(16),
+            proposals: Vec::with_capacity(n),
+            sort_keys: Vec::with_capacity(n),
+            order: Vec::with_capacity(n),
+            order_scratch: Vec::with_capacity(n),
+            alternatives: Vec::with_capacity(32),
+            deferred: BinaryHeap::new(),
             feature_weight: settings.feature_weight,
             max_cost_done: 0.0,
+            max_key_done: 0.0,
             keep_seams: settings.keep_seams,
-            collapses_since_rescan: 1,
+            stats: [0; 4],
             topo,
-        };
-        for x in 0..n as u32 {
-            if engine.live_vertex[x as usize] {
-                engine.evaluate(x);
-            }
         }
-        engine
     }
 
-    /// Cost of collapsing x onto y: (heap key with the feature weight, raw cost).
+    /// Cost of collapsing x onto y: (key with the feature weight, raw cost).
     /// (Q_x + Q_y)(p_y) is evaluated as Q_x(p_y) + Q_y(p_y), the second term cached.
     #[inline]
     fn cost(&self, x: u32, y: u32) -> (f64, f64) {
-        let (qx, qy) = (&self.quadric[x as usize], &self.quadric[y as usize]);
-        let weight = qx.weight + qy.weight;
-        let sum = qx.eval(self.topo.position[y as usize]) + self.own_cost[y as usize];
+        let (qx, ty) = (&self.quadric[x as usize], &self.target[y as usize]);
+        let weight = qx.weight + ty.weight;
+        let sum = qx.eval(ty.position) + ty.own_cost;
         let raw = if weight > 0.0 { sum / weight } else { 0.0 };
         let raw = if raw.is_finite() { raw } else { f64::INFINITY };
         let key = if self.flags[x as usize] & FEATURE != 0 {
@@ -216,39 +233,35 @@ impl Engine {
         (key, raw)
     }
 
-    fn push(&mut self, x: u32) {
-        self.version[x as usize] = self.version[x as usize].wrapping_add(1);
-        if self.best_target[x as usize] != NONE {
-            self.heap.push(Entry {
-                key: self.best_cost[x as usize],
-                vertex: x,
-                version: self.version[x as usize],
-            });
-        }
-    }
-
-    /// Recomputes x's cheapest candidate over all its neighbours.
-    fn evaluate(&mut self, x: u32) {
+    /// x's cheapest collapse over its neighbours at the pass start. Exact ties (flat
+    /// regions cost 0 everywhere) go to the shortest edge: by vertex order, one vertex
+    /// would swallow its whole flat neighbourhood into a fan that then refuses every
+    /// further collapse. An interior vertex meets each neighbour as the next corner of
+    /// one of its triangles; a border vertex also needs the previous corners.
+    fn propose(&self, x: u32) -> Option<Proposal> {
         let (mut best, mut best_key, mut best_length) = (NONE, f64::INFINITY, f64::INFINITY);
-        let px = self.topo.position[x as usize];
-        let mut c = self.topo.head[x as usize];
-        while c != NONE {
-            let (c1, c2) = Topology::others(c);
-            for y in [self.topo.corner_vertex[c1], self.topo.corner_vertex[c2]] {
+        let px = self.target[x as usize].position;
+        let border = self.flags[x as usize] & BORDER != 0;
+        for e in self.fans.of(x) {
+            let mut consider = |y: u32| {
                 let (key, _) = self.cost(x, y);
-                // Exact ties (flat regions cost 0 everywhere) go to the shortest edge:
-                // by vertex order, one vertex would swallow its whole flat
-                // neighbourhood into a fan that then refuses every further collapse.
-                let length = px.distance_squared(self.topo.position[y as usize]);
-                if key < best_key || (key == best_key && length < best_length) {
-                    (best, best_key, best_length) = (y, key, length);
+                if key <= best_key {
+                    let length = px.distance_squared(self.target[y as usize].position);
+                    if key < best_key || length < best_length {
+                        (best, best_key, best_length) = (y, key, length);
+                    }
                 }
+            };
+            consider(e.next);
+            if border {
+                consider(e.prev);
             }
-            c = self.topo.next[c as usize];
         }
-        self.best_target[x as usize] = best;
-        self.best_cost[x as usize] = best_key;
-        self.push(x);
+        (best != NONE && best_key.is_finite()).then_some(Proposal {
+            key: best_key,
+            from: x,
+            to: best,
+        })
     }
 
     fn next_stamp(&mut self) -> u32 {
@@ -267,36 +280,47 @@ impl Engine {
             .map(|&(_, to)| to)
     }
 
-    /// Whether collapsing w onto u keeps the mesh manifold, unflipped, non-degenerate
-    /// and seam-consistent; on success `self.map` holds the attribute-copy mapping.
-    fn valid(&mut self, w: u32, u: u32) -> bool {
+    /// The current other two vertices of a fan entry's triangle, or `None` when the
+    /// triangle collapsed in this pass. Only for fans of unlocked vertices.
+    #[inline]
+    fn live_others(&self, e: FanEntry) -> Option<(u32, u32)> {
+        let a = self.vertex_remap[e.next as usize];
+        let b = self.vertex_remap[e.prev as usize];
+        (a != b).then_some((a, b))
+    }
+
+    /// Whether collapsing w onto u (both unlocked) keeps the mesh manifold, unflipped,
+    /// non-degenerate and seam-consistent. On success, returns the number of triangles
+    /// the collapse removes, and `self.map` holds the attribute-copy mapping.
+    fn valid(&mut self, w: u32, u: u32) -> Option<usize> {
+        self.stats[0] += 1;
         let s = self.next_stamp();
         self.map.clear();
-        let cv = &self.topo.corner_vertex;
         let ca = &self.topo.corner_attribute;
-        let next = &self.topo.next;
 
         // The triangles on the edge w–u; each pairs one copy of w with one of u.
-        let (mut shared, mut w_corners) = (0, 0);
-        let mut c = self.topo.head[w as usize];
-        while c != NONE {
-            w_corners += 1;
-            let (c1, c2) = Topology::others(c);
-            let (a, b) = (cv[c1], cv[c2]);
+        let (mut shared, mut w_live) = (0, 0);
+        for i in 0..self.fans.of(w).len() {
+            let e = self.fans.of(w)[i];
+            let Some((a, b)) = self.live_others(e) else {
+                continue;
+            };
+            let c = e.corner;
+            w_live += 1;
             self.mark[a as usize] = s;
             self.mark[b as usize] = s;
             if a == u || b == u {
                 shared += 1;
+                let (c1, c2) = Topology::others(c);
                 let to = ca[if a == u { c1 } else { c2 }];
                 let from = ca[c as usize];
                 match self.map.iter().find(|&&(f, _)| f == from) {
-                    Some(&(_, existing)) if existing != to => return false,
+                    Some(&(_, existing)) if existing != to => return None,
                     Some(_) => {}
-                    None if self.map.len() == MAX_COPIES => return false,
+                    None if self.map.len() == MAX_COPIES => return None,
                     None => self.map.push((from, to)),
                 }
             }
-            c = next[c as usize];
         }
         // Link condition (Dey et al. 1999; Hoppe 1993): the common neighbours of w and u
         // are exactly the opposite vertices of the triangles on w–u. Border vertices are
@@ -305,267 +329,366 @@ impl Engine {
         // edges (3+ triangles) count as border edges: merging along one only shortens
         // the curve where the sheets meet.
         let border = self.flags[w as usize] & self.flags[u as usize] & BORDER != 0;
-        if border && shared == 2 {
-            return false;
+        if shared == 0 || (border && shared == 2) {
+            return None;
         }
         let mut common = 0;
-        let mut c = self.topo.head[u as usize];
-        while c != NONE {
-            let (c1, c2) = Topology::others(c);
-            for y in [cv[c1], cv[c2]] {
+        // The last triangles of a piece (when neither w nor u keeps one) stay: a
+        // simplifier reduces a surface, it does not delete it.
+        let mut u_keeps = shared < w_live;
+        for &e in self.fans.of(u) {
+            let Some((a, b)) = self.live_others(e) else {
+                continue;
+            };
+            if a != w && b != w {
+                u_keeps = true;
+            }
+            for y in [a, b] {
                 if self.mark[y as usize] == s {
                     self.mark[y as usize] = s + 1;
                     common += 1;
                 }
             }
-            c = next[c as usize];
         }
-        if common != shared {
-            return false;
-        }
-        // The last triangles of a piece (when neither w nor u keeps one) stay: a
-        // simplifier reduces a surface, it does not delete it.
-        let mut u_keeps = shared < w_corners;
-        let mut c = self.topo.head[u as usize];
-        while c != NONE {
-            let (c1, c2) = Topology::others(c);
-            if cv[c1] != w && cv[c2] != w {
-                u_keeps = true;
-                break;
-            }
-            c = next[c as usize];
-        }
-        if !u_keeps {
-            return false;
+        if common != shared || !u_keeps {
+            return None;
         }
 
-        let pw = self.topo.position[w as usize];
-        let pu = self.topo.position[u as usize];
-        let mut c = self.topo.head[w as usize];
-        while c != NONE {
-            let (c1, c2) = Topology::others(c);
-            let (a, b) = (cv[c1], cv[c2]);
-            if a != u && b != u {
-                // Every copy of w must move with a copy of u, or its chart would tear —
-                // unless tearing was allowed, and the copy takes the first shared one's.
-                if self.copy_target(ca[c as usize]).is_none() {
-                    if self.keep_seams || self.map.len() == MAX_COPIES {
-                        return false;
-                    }
-                    self.map.push((ca[c as usize], self.map[0].1));
-                }
-                // w a b becomes u a b: refuse if that triangle exists (a tetrahedron
-                // folding flat), which the vertex link alone does not see.
-                if self.mark[a as usize] == s + 1
-                    && self.mark[b as usize] == s + 1
-                    && self.has_triangle(u, a, b)
-                {
-                    return false;
-                }
-                let (pa, pb) = (
-                    self.topo.position[a as usize],
-                    self.topo.position[b as usize],
-                );
-                if flips(pw, pu, pa, pb) {
-                    return false;
-                }
+        let pw = self.target[w as usize].position;
+        let pu = self.target[u as usize].position;
+        for i in 0..self.fans.of(w).len() {
+            let e = self.fans.of(w)[i];
+            let Some((a, b)) = self.live_others(e) else {
+                continue;
+            };
+            if a == u || b == u {
+                continue;
             }
-            c = next[c as usize];
+            let c = e.corner;
+            // Every copy of w must move with a copy of u, or its chart would tear —
+            // unless tearing was allowed, and the copy takes the first shared one's.
+            let copy = self.topo.corner_attribute[c as usize];
+            if self.copy_target(copy).is_none() {
+                if self.keep_seams || self.map.len() == MAX_COPIES {
+                    return None;
+                }
+                self.map.push((copy, self.map[0].1));
+            }
+            // w a b becomes u a b: refuse if that triangle exists (a tetrahedron
+            // folding flat), which the vertex link alone does not see.
+            if self.mark[a as usize] == s + 1
+                && self.mark[b as usize] == s + 1
+                && self.has_triangle(u, a, b)
+            {
+                return None;
+            }
+            let (pa, pb) = (
+                self.target[a as usize].position,
+                self.target[b as usize].position,
+            );
+            if flips(pw, pu, pa, pb) {
+                return None;
+            }
         }
-        true
+        Some(shared)
     }
 
     fn has_triangle(&self, u: u32, a: u32, b: u32) -> bool {
-        let cv = &self.topo.corner_vertex;
-        let mut c = self.topo.head[u as usize];
-        while c != NONE {
-            let (c1, c2) = Topology::others(c);
-            if (cv[c1] == a && cv[c2] == b) || (cv[c1] == b && cv[c2] == a) {
+        self.fans.of(u).iter().any(|&e| {
+            matches!(self.live_others(e), Some((x, y)) if (x == a && y == b) || (x == b && y == a))
+        })
+    }
+
+    /// Collapses w onto u; [`Engine::valid`]`(w, u)` must have just returned `shared`.
+    fn collapse(&mut self, w: u32, u: u32, key: f64, raw: f64, shared: usize) {
+        self.max_cost_done = self.max_cost_done.max(raw);
+        self.max_key_done = self.max_key_done.max(key);
+        let qw = self.quadric[w as usize];
+        self.quadric[u as usize].add(&qw);
+        let tu = &mut self.target[u as usize];
+        tu.own_cost = self.quadric[u as usize].eval(tu.position);
+        tu.weight = self.quadric[u as usize].weight;
+        self.flags[u as usize] |= self.flags[w as usize];
+        self.vertex_remap[w as usize] = u;
+        self.collapsed.push(w);
+        self.locked[w as usize] = true;
+        self.locked[u as usize] = true;
+        for &(from, to) in &self.map {
+            if from != to {
+                self.attribute_remap[from as usize] = to;
+                self.attribute_changed.push(from);
+            }
+        }
+        self.live_triangles -= shared;
+        self.refused[u as usize] = false;
+        for v in [w, u] {
+            for i in 0..self.fans.of(v).len() {
+                let e = self.fans.of(v)[i];
+                self.refused[self.vertex_remap[e.next as usize] as usize] = false;
+                self.refused[self.vertex_remap[e.prev as usize] as usize] = false;
+            }
+        }
+    }
+
+    /// Tries x's other neighbours after its proposal to `refused` was refused: the
+    /// cheapest valid one is applied now if it costs no more than `key`, else deferred.
+    fn try_alternatives(
+        &mut self,
+        x: u32,
+        refused: u32,
+        key: f64,
+        limit: f64,
+        max_cost: f64,
+        tries: usize,
+    ) -> bool {
+        self.stats[2] += 1;
+        self.alternatives.clear();
+        let px = self.target[x as usize].position;
+        for i in 0..self.fans.of(x).len() {
+            let e = self.fans.of(x)[i];
+            let Some((a, b)) = self.live_others(e) else {
+                continue;
+            };
+            for y in [a, b] {
+                if y == refused || self.locked[y as usize] {
+                    continue;
+                }
+                let (k, raw) = self.cost(x, y);
+                if raw <= max_cost && k <= limit {
+                    let length = px.distance_squared(self.target[y as usize].position);
+                    self.alternatives.push((k, length, y));
+                }
+            }
+        }
+        self.alternatives.sort_unstable_by(|a, b| {
+            a.0.total_cmp(&b.0)
+                .then(a.1.total_cmp(&b.1))
+                .then(a.2.cmp(&b.2))
+        });
+        self.alternatives.dedup_by_key(|&mut (_, _, y)| y);
+        for i in 0..self.alternatives.len().min(tries) {
+            let (k, _, y) = self.alternatives[i];
+            if k <= key {
+                if let Some(shared) = self.valid(x, y) {
+                    let (_, raw) = self.cost(x, y);
+                    self.collapse(x, y, k, raw, shared);
+                    return true;
+                }
+            } else {
+                // Checked again when its turn comes; the neighbourhood may change.
+                self.deferred.push(Reverse((k.to_bits(), x, y)));
                 return true;
             }
-            c = self.topo.next[c as usize];
         }
         false
     }
 
-    fn append(&mut self, v: u32, c: u32) {
-        let topo = &mut self.topo;
-        topo.next[c as usize] = NONE;
-        match topo.tail[v as usize] {
-            NONE => topo.head[v as usize] = c,
-            tail => topo.next[tail as usize] = c,
+    /// Sorts `proposals` by key into `order` (LSD radix sort on the f32 bits of the
+    /// keys, 11 bits a digit; stable, so ties stay in vertex order).
+    fn sort_proposals(&mut self) {
+        let count = self.proposals.len();
+        self.sort_keys.clear();
+        self.sort_keys
+            .extend(self.proposals.iter().map(|p| (p.key as f32).to_bits()));
+        let mut histogram = [[0u32; 2048]; 3];
+        for &k in &self.sort_keys {
+            histogram[0][(k & 2047) as usize] += 1;
+            histogram[1][((k >> 11) & 2047) as usize] += 1;
+            histogram[2][(k >> 22) as usize] += 1;
         }
-        topo.tail[v as usize] = c;
+        self.order.clear();
+        self.order.extend(0..count as u32);
+        self.order_scratch.clear();
+        self.order_scratch.resize(count, 0);
+        for (digit, counts) in histogram.iter_mut().enumerate() {
+            let shift = 11 * digit;
+            // A digit shared by every key sorts nothing.
+            if counts.iter().any(|&n| n as usize == count) {
+                continue;
+            }
+            let mut sum = 0;
+            for n in counts.iter_mut() {
+                let here = *n;
+                *n = sum;
+                sum += here;
+            }
+            for &i in &self.order {
+                let d = ((self.sort_keys[i as usize] >> shift) & 2047) as usize;
+                self.order_scratch[counts[d] as usize] = i;
+                counts[d] += 1;
+            }
+            std::mem::swap(&mut self.order, &mut self.order_scratch);
+        }
     }
 
-    /// Drops the corners of dead triangles from v's list.
-    fn compact(&mut self, v: u32) {
+    /// Applies the vertex and attribute remaps of the pass and drops the triangles that
+    /// collapsed, keeping the rest in order.
+    fn end_pass(&mut self) {
         let topo = &mut self.topo;
-        let mut c = topo.head[v as usize];
-        let mut last = NONE;
-        topo.head[v as usize] = NONE;
-        while c != NONE {
-            let following = topo.next[c as usize];
-            if self.live_triangle[(c / 3) as usize] {
-                match last {
-                    NONE => topo.head[v as usize] = c,
-                    _ => topo.next[last as usize] = c,
-                }
-                last = c;
+        let mut kept = 0;
+        for t in 0..topo.triangle_count() {
+            let v = [0, 1, 2].map(|k| self.vertex_remap[topo.corner_vertex[3 * t + k] as usize]);
+            if v[0] == v[1] || v[1] == v[2] || v[0] == v[2] {
+                continue;
             }
-            c = following;
-        }
-        if last != NONE {
-            topo.next[last as usize] = NONE;
-        }
-        topo.tail[v as usize] = last;
-    }
-
-    /// Collapses w onto u; [`Engine::valid`]`(w, u)` must have just returned true.
-    fn collapse(&mut self, w: u32, u: u32, raw: f64) {
-        self.collapses_since_rescan += 1;
-        self.max_cost_done = self.max_cost_done.max(raw);
-        let qw = self.quadric[w as usize];
-        self.quadric[u as usize].add(&qw);
-        self.own_cost[u as usize] = self.quadric[u as usize].eval(self.topo.position[u as usize]);
-        self.flags[u as usize] |= self.flags[w as usize];
-        self.live_vertex[w as usize] = false;
-        self.touched.clear();
-        let mut c = self.topo.head[w as usize];
-        self.topo.head[w as usize] = NONE;
-        self.topo.tail[w as usize] = NONE;
-        while c != NONE {
-            let following = self.topo.next[c as usize];
-            let (c1, c2) = Topology::others(c);
-            let (a, b) = (self.topo.corner_vertex[c1], self.topo.corner_vertex[c2]);
-            if a == u || b == u {
-                self.live_triangle[(c / 3) as usize] = false;
-                self.live_triangles -= 1;
-                self.touched.push(if a == u { b } else { a });
-            } else {
-                self.topo.corner_vertex[c as usize] = u;
-                let copy = self.topo.corner_attribute[c as usize];
-                self.topo.corner_attribute[c as usize] =
-                    self.copy_target(copy).expect("valid() mapped every copy");
-                self.append(u, c);
+            for (k, &vk) in v.iter().enumerate() {
+                topo.corner_vertex[3 * kept + k] = vk;
+                topo.corner_attribute[3 * kept + k] =
+                    self.attribute_remap[topo.corner_attribute[3 * t + k] as usize];
             }
-            c = following;
+            topo.source_triangle[kept] = topo.source_triangle[t];
+            topo.material[kept] = topo.material[t];
+            kept += 1;
         }
-        self.compact(u);
-        for i in 0..self.touched.len() {
-            self.compact(self.touched[i]);
+        topo.corner_vertex.truncate(3 * kept);
+        topo.corner_attribute.truncate(3 * kept);
+        topo.source_triangle.truncate(kept);
+        topo.material.truncate(kept);
+        debug_assert_eq!(kept, self.live_triangles);
+        for &w in &self.collapsed {
+            self.vertex_remap[w as usize] = w;
         }
-
-        self.evaluate(u);
-        let s = self.next_stamp();
-        let mut c = self.topo.head[u as usize];
-        while c != NONE {
-            let (c1, c2) = Topology::others(c);
-            for x in [self.topo.corner_vertex[c1], self.topo.corner_vertex[c2]] {
-                if self.mark[x as usize] == s {
-                    continue;
-                }
-                self.mark[x as usize] = s;
-                let target = self.best_target[x as usize];
-                if target == w || target == u {
-                    self.evaluate(x);
-                } else {
-                    let (key, _) = self.cost(x, u);
-                    if key < self.best_cost[x as usize] {
-                        self.best_target[x as usize] = u;
-                        self.best_cost[x as usize] = key;
-                        self.push(x);
-                    }
-                }
-            }
-            c = self.topo.next[c as usize];
+        self.collapsed.clear();
+        for &a in &self.attribute_changed {
+            self.attribute_remap[a as usize] = a;
         }
+        self.attribute_changed.clear();
+        self.locked.fill(false);
     }
 
     /// Collapses until the target is met, the error bound is hit or nothing may collapse.
     pub(crate) fn run(mut self, settings: &Settings) -> Outcome {
         let max_key = settings.max_cost * self.feature_weight.max(1.0);
+        let n = self.topo.position.len() as u32;
+        let mut first_pass = true;
+        // A pass that did nothing is run once more *relaxed*: refused proposals try
+        // every alternative up to the error bound, not only the cheap ones.
+        let mut relaxed = false;
         let stop = loop {
             if self.live_triangles <= settings.target_triangles {
                 break Stop::TargetReached;
             }
-            let Some(entry) = self.heap.pop() else {
-                // A refused vertex is re-examined when its own neighbours change, but
-                // the link condition also depends on its neighbours' neighbours: before
-                // giving up, look at every vertex once more.
-                if self.collapses_since_rescan == 0 {
-                    break Stop::NoValidCollapse;
+            if !first_pass {
+                self.fans.rebuild(&self.topo.corner_vertex, n as usize);
+            }
+            first_pass = false;
+            self.proposals.clear();
+            if relaxed {
+                self.refused.fill(false);
+            }
+            for x in 0..n {
+                if self.refused[x as usize] {
+                    continue;
                 }
-                self.collapses_since_rescan = 0;
-                for x in 0..self.live_vertex.len() as u32 {
-                    if self.live_vertex[x as usize] {
-                        self.evaluate(x);
-                    }
+                if let Some(p) = self.propose(x) {
+                    self.proposals.push(p);
                 }
-                continue;
+            }
+            self.sort_proposals();
+
+            let goal = self.live_triangles - settings.target_triangles;
+            // Each collapse removes about two triangles.
+            let goal_rank = goal / 2;
+            let pass_limit = if !relaxed && goal_rank < self.order.len() {
+                PASS_ERROR_FACTOR * self.proposals[self.order[goal_rank] as usize].key
+            } else {
+                f64::INFINITY
             };
-            let x = entry.vertex;
-            if !self.live_vertex[x as usize] || entry.version != self.version[x as usize] {
-                continue;
-            }
-            if entry.key > max_key {
-                break Stop::ErrorBound;
-            }
-            let y = self.best_target[x as usize];
-            let (_, raw) = self.cost(x, y);
-            if raw <= settings.max_cost && self.valid(x, y) {
-                self.collapse(x, y, raw);
-                continue;
-            }
-            self.candidates.clear();
-            let mut c = self.topo.head[x as usize];
-            while c != NONE {
-                let (c1, c2) = Topology::others(c);
-                for y in [self.topo.corner_vertex[c1], self.topo.corner_vertex[c2]] {
-                    let (key, raw) = self.cost(x, y);
-                    if raw <= settings.max_cost {
-                        let length = self.topo.position[x as usize]
-                            .distance_squared(self.topo.position[y as usize]);
-                        self.candidates.push((key, length, y));
-                    }
-                }
-                c = self.topo.next[c as usize];
-            }
-            self.candidates.sort_unstable_by(|a, b| {
-                a.0.total_cmp(&b.0)
-                    .then(a.1.total_cmp(&b.1))
-                    .then(a.2.cmp(&b.2))
-            });
-            self.candidates.dedup_by_key(|&mut (_, _, y)| y);
-            let mut found = None;
-            for i in 0..self.candidates.len().min(MAX_TRIES) {
-                let (key, _, y) = self.candidates[i];
-                if self.valid(x, y) {
-                    found = Some((key, y));
+            let start_triangles = self.live_triangles;
+            let mut bound_hit = false;
+            let mut next = 0;
+            self.deferred.clear();
+            loop {
+                if self.live_triangles <= settings.target_triangles {
                     break;
                 }
+                let from_sorted = self.order.get(next).map(|&i| self.proposals[i as usize]);
+                let from_deferred = self.deferred.peek().map(|&Reverse((k, x, y))| Proposal {
+                    key: f64::from_bits(k),
+                    from: x,
+                    to: y,
+                });
+                let p = match (from_sorted, from_deferred) {
+                    (Some(s), Some(d)) if d.key < s.key => {
+                        self.deferred.pop();
+                        d
+                    }
+                    (Some(s), _) => {
+                        next += 1;
+                        s
+                    }
+                    (None, Some(d)) => {
+                        self.deferred.pop();
+                        d
+                    }
+                    (None, None) => break,
+                };
+                if p.key > max_key {
+                    bound_hit = true;
+                    break;
+                }
+                // meshoptimizer's rule: free collapses (no dearer than one already done)
+                // always go on; a pass that has done a sixth of its goal may stop.
+                if p.key > pass_limit
+                    && p.key > self.max_key_done
+                    && (start_triangles - self.live_triangles) * 6 > goal
+                {
+                    break;
+                }
+                let (x, y) = (p.from, p.to);
+                if self.locked[x as usize] || self.locked[y as usize] {
+                    self.stats[3] += 1;
+                    continue;
+                }
+                let (key, raw) = self.cost(x, y);
+                let mut invalid = false;
+                if raw > settings.max_cost {
+                    bound_hit = true;
+                } else if let Some(shared) = self.valid(x, y) {
+                    self.collapse(x, y, key, raw, shared);
+                    continue;
+                } else {
+                    invalid = true;
+                }
+                let found = self.try_alternatives(
+                    x,
+                    y,
+                    key,
+                    pass_limit.max(self.max_key_done).min(max_key),
+                    settings.max_cost,
+                    if relaxed { usize::MAX } else { MAX_TRIES },
+                );
+                if invalid && !found {
+                    self.refused[x as usize] = true;
+                }
             }
-            match found {
-                Some((key, y)) if key <= entry.key => {
-                    let (_, raw) = self.cost(x, y);
-                    self.collapse(x, y, raw);
-                }
-                Some((key, y)) => {
-                    self.best_target[x as usize] = y;
-                    self.best_cost[x as usize] = key;
-                    self.push(x);
-                }
-                None => {
-                    self.best_target[x as usize] = NONE;
-                    self.best_cost[x as usize] = f64::INFINITY;
-                    self.push(x);
-                }
+            let done = start_triangles != self.live_triangles;
+            if std::env::var_os("MESHWALK_TRACE").is_some() {
+                eprintln!(
+                    "pass: proposals {} processed {} triangles {} -> {} relaxed {relaxed} limit {pass_limit:.3e} stats {:?}",
+                    self.order.len(),
+                    next,
+                    start_triangles,
+                    self.live_triangles,
+                    self.stats
+                );
+            }
+            self.end_pass();
+            if !done && !relaxed {
+                relaxed = true;
+                continue;
+            }
+            relaxed = false;
+            if !done {
+                break if bound_hit {
+                    Stop::ErrorBound
+                } else {
+                    Stop::NoValidCollapse
+                };
             }
         };
         Outcome {
             topology: self.topo,
-            live_triangle: self.live_triangle,
-            live_triangles: self.live_triangles,
             max_cost: self.max_cost_done,
             stop,
         }

@@ -233,12 +233,8 @@ pub fn simplify(
     let topo = &outcome.topology;
     let mut new_index = vec![u32::MAX; mesh.vertex_count()];
     let mut used: Vec<u32> = Vec::new();
-    for (t, &live) in outcome.live_triangle.iter().enumerate() {
-        if live {
-            for &v in &topo.corner_attribute[3 * t..3 * t + 3] {
-                new_index[v as usize] = 0;
-            }
-        }
+    for &v in &topo.corner_attribute {
+        new_index[v as usize] = 0;
     }
     for (v, slot) in new_index.iter_mut().enumerate() {
         if *slot == 0 {
@@ -246,17 +242,14 @@ pub fn simplify(
             used.push(v as u32);
         }
     }
-    let mut indices = Vec::with_capacity(3 * outcome.live_triangles);
+    let indices: Vec<u32> = topo
+        .corner_attribute
+        .iter()
+        .map(|&v| new_index[v as usize])
+        .collect();
     let mut kept_per_source = vec![false; input_triangles];
-    for (t, &live) in outcome.live_triangle.iter().enumerate() {
-        if live {
-            indices.extend(
-                topo.corner_attribute[3 * t..3 * t + 3]
-                    .iter()
-                    .map(|&v| new_index[v as usize]),
-            );
-            kept_per_source[topo.source_triangle[t] as usize] = true;
-        }
+    for &t in &topo.source_triangle {
+        kept_per_source[t as usize] = true;
     }
     let mut material_ranges = Vec::new();
     let mut first_triangle = 0;

@@ -15,15 +15,14 @@
 use meshwalk_geom::DVec3;
 use meshwalk_mesh::IndexedMesh;
 
-/// "No corner" in the per-vertex corner lists.
+/// "No vertex" / "no corner".
 pub(crate) const NONE: u32 = u32::MAX;
 
-/// Triangles over welded vertices, with per-vertex lists of incident corners.
+/// Triangles over welded vertices.
 ///
 /// Invariants: corner `c` belongs to triangle `c / 3`; `corner_vertex[c]` is a welded
-/// vertex and `corner_attribute[c]` an input vertex with that position; the list of
-/// vertex `v` (`head[v]`, then `next[c]` until [`NONE`], ending at `tail[v]`) holds
-/// exactly the corners of live triangles with `corner_vertex == v`.
+/// vertex and `corner_attribute[c]` an input vertex with that position; no triangle
+/// repeats a welded vertex; `source_triangle` increases.
 pub(crate) struct Topology {
     /// Normalised position per welded vertex.
     pub(crate) position: Vec<DVec3>,
@@ -35,12 +34,8 @@ pub(crate) struct Topology {
     pub(crate) source_triangle: Vec<u32>,
     /// Material of each working triangle.
     pub(crate) material: Vec<u32>,
-    /// First corner in each welded vertex's list.
-    pub(crate) head: Vec<u32>,
-    /// Last corner in each welded vertex's list.
-    pub(crate) tail: Vec<u32>,
-    /// Next corner in the same vertex's list.
-    pub(crate) next: Vec<u32>,
+    /// Number of input vertices (the range of `corner_attribute`).
+    pub(crate) attribute_count: usize,
 }
 
 /// −0 reads as +0 so that the two weld.
@@ -53,25 +48,44 @@ fn canonical_bits(x: f32) -> u32 {
     }
 }
 
-/// Maps each element to the smallest index with an equal key.
-fn first_equal<K: Ord>(count: usize, key: impl Fn(usize) -> K) -> Vec<u32> {
-    let keys: Vec<K> = (0..count).map(key).collect();
-    let mut order: Vec<u32> = (0..count as u32).collect();
-    // Stable, so each run of equal keys starts with its smallest index.
-    order.sort_by(|&a, &b| keys[a as usize].cmp(&keys[b as usize]));
+#[inline]
+fn hash<const N: usize>(key: &[u32; N]) -> usize {
+    let mut h = 0u64;
+    for &x in key {
+        h = (h.rotate_left(5) ^ u64::from(x)).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+    (h ^ (h >> 29)) as usize
+}
+
+/// Maps each element to the smallest index with an equal key (open addressing; indices
+/// are inserted in increasing order, so the first one met is the smallest).
+fn first_equal<const N: usize>(count: usize, key: impl Fn(usize) -> [u32; N]) -> Vec<u32> {
+    let capacity = (2 * count).next_power_of_two().max(16);
+    let mask = capacity - 1;
+    let mut table = vec![NONE; capacity];
     let mut first = vec![0u32; count];
-    let mut run_start = 0;
-    for i in 0..order.len() {
-        if i > 0 && keys[order[i] as usize] != keys[order[run_start] as usize] {
-            run_start = i;
+    for (i, slot_of_i) in first.iter_mut().enumerate() {
+        let k = key(i);
+        let mut h = hash(&k) & mask;
+        loop {
+            let slot = table[h];
+            if slot == NONE {
+                table[h] = i as u32;
+                *slot_of_i = i as u32;
+                break;
+            }
+            if key(slot as usize) == k {
+                *slot_of_i = slot;
+                break;
+            }
+            h = (h + 1) & mask;
         }
-        first[order[i] as usize] = order[run_start];
     }
     first
 }
 
 impl Topology {
-    /// Welds `mesh` (which must be valid) and links every corner into its vertex list.
+    /// Welds `mesh` (which must be valid); triangles with a repeated welded vertex go.
     pub(crate) fn new(mesh: &IndexedMesh) -> Topology {
         let n = mesh.positions.len();
         let position_key = |i: usize| mesh.positions[i].to_array().map(canonical_bits);
@@ -86,12 +100,12 @@ impl Topology {
             }
             key
         };
+        let same_position = first_equal(n, position_key);
         let duplicate_of = if mesh.normals.is_some() || mesh.uvs.is_some() {
             first_equal(n, attribute_key)
         } else {
-            first_equal(n, position_key)
+            same_position.clone()
         };
-        let same_position = first_equal(n, position_key);
         // Welded ids in order of first occurrence, so the numbering is deterministic.
         let mut welded = vec![NONE; n];
         let mut representative = Vec::new();
@@ -122,13 +136,13 @@ impl Topology {
             .map(|&v| (mesh.positions[v].as_dvec3() - centre) * scale)
             .collect();
 
-        let mut triangle_material = vec![0u32; mesh.triangle_count()];
+        let triangle_count = mesh.triangle_count();
+        let mut triangle_material = vec![0u32; triangle_count];
         for range in &mesh.material_ranges {
             let first = range.first_triangle as usize;
             triangle_material[first..first + range.triangle_count as usize].fill(range.material);
         }
 
-        let triangle_count = mesh.triangle_count();
         let mut corner_vertex = Vec::with_capacity(3 * triangle_count);
         let mut corner_attribute = Vec::with_capacity(3 * triangle_count);
         let mut source_triangle = Vec::with_capacity(triangle_count);
@@ -144,33 +158,17 @@ impl Topology {
             material.push(triangle_material[t]);
         }
 
-        let vertex_count = representative.len();
-        let mut head = vec![NONE; vertex_count];
-        let mut tail = vec![NONE; vertex_count];
-        let mut next = vec![NONE; corner_vertex.len()];
-        for (c, &v) in corner_vertex.iter().enumerate() {
-            let v = v as usize;
-            if head[v] == NONE {
-                head[v] = c as u32;
-            } else {
-                next[tail[v] as usize] = c as u32;
-            }
-            tail[v] = c as u32;
-        }
-
         Topology {
             position,
             corner_vertex,
             corner_attribute,
             source_triangle,
             material,
-            head,
-            tail,
-            next,
+            attribute_count: n,
         }
     }
 
-    /// Number of working triangles (live or not).
+    /// Number of working triangles.
     #[inline]
     pub(crate) fn triangle_count(&self) -> usize {
         self.source_triangle.len()
@@ -180,7 +178,66 @@ impl Topology {
     #[inline]
     pub(crate) fn others(c: u32) -> (usize, usize) {
         let t = (c / 3 * 3) as usize;
-        let k = (c % 3) as usize;
-        (t + (k + 1) % 3, t + (k + 2) % 3)
+        match c % 3 {
+            0 => (t + 1, t + 2),
+            1 => (t + 2, t),
+            _ => (t, t + 1),
+        }
+    }
+}
+
+/// One corner of a vertex's fan: the corner and the vertices after and before it in its
+/// triangle's winding (stored here so that walking a fan reads no other array).
+#[derive(Clone, Copy, Default)]
+pub(crate) struct FanEntry {
+    pub(crate) corner: u32,
+    pub(crate) next: u32,
+    pub(crate) prev: u32,
+}
+
+/// Each welded vertex's corners as one flat array (CSR): the corners of vertex `v` are
+/// `entry[offset[v]..offset[v + 1]]`, in increasing order. Rebuilt once per pass, which
+/// costs one sweep over the corners — less than keeping lists linked through collapses.
+#[derive(Default)]
+pub(crate) struct Fans {
+    pub(crate) offset: Vec<u32>,
+    pub(crate) entry: Vec<FanEntry>,
+}
+
+impl Fans {
+    /// Rebuilds the fans of `vertex_count` vertices from `corner_vertex`.
+    pub(crate) fn rebuild(&mut self, corner_vertex: &[u32], vertex_count: usize) {
+        self.offset.clear();
+        self.offset.resize(vertex_count + 1, 0);
+        for &v in corner_vertex {
+            self.offset[v as usize + 1] += 1;
+        }
+        for v in 0..vertex_count {
+            self.offset[v + 1] += self.offset[v];
+        }
+        self.entry.clear();
+        self.entry.resize(corner_vertex.len(), FanEntry::default());
+        // Fill from the back so that each fan ends up in increasing corner order.
+        for (t, tri) in corner_vertex.chunks_exact(3).enumerate().rev() {
+            for k in (0..3).rev() {
+                let v = tri[k] as usize;
+                let slot = &mut self.offset[v + 1];
+                *slot -= 1;
+                self.entry[*slot as usize] = FanEntry {
+                    corner: (3 * t + k) as u32,
+                    next: tri[(k + 1) % 3],
+                    prev: tri[(k + 2) % 3],
+                };
+            }
+        }
+        // offset[v + 1] now holds the start of v's fan; shift back by one vertex.
+        self.offset.rotate_left(1);
+        self.offset[vertex_count] = corner_vertex.len() as u32;
+    }
+
+    /// The fan of `v`.
+    #[inline]
+    pub(crate) fn of(&self, v: u32) -> &[FanEntry] {
+        &self.entry[self.offset[v as usize] as usize..self.offset[v as usize + 1] as usize]
     }
 }

@@ -1,0 +1,71 @@
+//! Runs the simplifier on one shared model: `cargo run --release --example trace -- NAME RATIO`.
+use std::path::Path;
+use std::time::Instant;
+
+use meshwalk_simplify::{simplify, SimplifyOptions, Target};
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let name = args.get(1).map_or("beetle", String::as_str);
+    let ratio: f32 = args.get(2).map_or(0.25, |r| r.parse().expect("ratio"));
+    let path = format!(
+        "{}/../../../shared/models/{name}.obj",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let loaded =
+        meshwalk_io::load(Path::new(&path), &meshwalk_io::LoadOptions::default()).expect("loads");
+    let mesh = loaded
+        .scene
+        .objects
+        .into_iter()
+        .next()
+        .expect("object")
+        .mesh;
+    let options = SimplifyOptions {
+        target: Target::Ratio(ratio),
+        ..SimplifyOptions::default()
+    };
+    let runs: usize = std::env::var("RUNS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(1);
+    let positions: Vec<[f32; 3]> = mesh.positions.iter().map(|p| p.to_array()).collect();
+    let target = (f64::from(ratio) * mesh.triangle_count() as f64).round() as usize;
+    let (mut ours, mut theirs) = (Vec::new(), Vec::new());
+    for _ in 0..runs {
+        let start = Instant::now();
+        let indices = meshopt::simplify_decoder(
+            &mesh.indices,
+            &positions,
+            3 * target,
+            f32::MAX,
+            meshopt::SimplifyOptions::None,
+            None,
+        );
+        theirs.push(start.elapsed().as_secs_f64() * 1e3);
+        if runs == 1 {
+            println!("meshopt: {}", indices.len() / 3);
+        }
+        let start = Instant::now();
+        let result = simplify(&mesh, &options).expect("valid");
+        ours.push(start.elapsed().as_secs_f64() * 1e3);
+        if runs > 1 {
+            continue;
+        }
+        println!(
+            "{name} {ratio}: {} -> {} in {:.2} ms, error {:.5}, {:?}",
+            mesh.triangle_count(),
+            result.triangles,
+            start.elapsed().as_secs_f64() * 1e3,
+            result.error,
+            result.stop
+        );
+    }
+    ours.sort_by(f64::total_cmp);
+    theirs.sort_by(f64::total_cmp);
+    let (a, b) = (ours[runs / 2], theirs[runs / 2]);
+    println!(
+        "{name} {ratio}: meshwalk {a:.2} ms, meshopt {b:.2} ms, ratio {:.2}",
+        a / b
+    );
+}
