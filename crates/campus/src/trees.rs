@@ -158,6 +158,12 @@ fn groves() -> Vec<Grove> {
             26,
         ),
         scatter(
+            "north lawn",
+            Pine,
+            Rect::new(-56.0, 56.0, -145.0, -100.0),
+            30,
+        ),
+        scatter(
             "north-west corner",
             Pine,
             Rect::new(-185.0, -136.0, -145.0, -100.0),
