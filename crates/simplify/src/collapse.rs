@@ -121,9 +121,8 @@ pub(crate) struct Engine {
     /// the last successful [`Engine::valid`] checked.
     map: Vec<(u32, u32)>,
     proposals: Vec<Proposal>,
-    sort_keys: Vec<u32>,
-    order: Vec<u32>,
-    order_scratch: Vec<u32>,
+    /// Scratch for [`Engine::sort_proposals`].
+    sorted: Vec<Proposal>,
     alternatives: Vec<(f64, f64, u32)>,
     deferred: BinaryHeap<Reverse<(u64, u32, u32)>>,
     feature_weight: f64,
@@ -202,9 +201,7 @@ impl Engine {
             stamp: 0,
             map: Vec::with_capacity(MAX_COPIES),
             proposals: Vec::with_capacity(n),
-            sort_keys: Vec::with_capacity(n),
-            order: Vec::with_capacity(n),
-            order_scratch: Vec::with_capacity(n),
+            sorted: Vec::with_capacity(n),
             alternatives: Vec::with_capacity(32),
             deferred: BinaryHeap::new(),
             feature_weight: settings.feature_weight,
@@ -483,23 +480,31 @@ impl Engine {
         false
     }
 
-    /// Sorts `proposals` by key into `order` (LSD radix sort on the f32 bits of the
-    /// keys, 11 bits a digit; stable, so ties stay in vertex order).
+    /// Sorts `proposals` by key (LSD radix sort on the f32 bits of the keys, 11 bits a
+    /// digit, moving the proposals themselves so that the pass then reads them in
+    /// order; stable, so ties stay in vertex order).
     fn sort_proposals(&mut self) {
+        #[inline]
+        fn bits(p: &Proposal) -> u32 {
+            (p.key as f32).to_bits()
+        }
         let count = self.proposals.len();
-        self.sort_keys.clear();
-        self.sort_keys
-            .extend(self.proposals.iter().map(|p| (p.key as f32).to_bits()));
         let mut histogram = [[0u32; 2048]; 3];
-        for &k in &self.sort_keys {
+        for p in &self.proposals {
+            let k = bits(p);
             histogram[0][(k & 2047) as usize] += 1;
             histogram[1][((k >> 11) & 2047) as usize] += 1;
             histogram[2][(k >> 22) as usize] += 1;
         }
-        self.order.clear();
-        self.order.extend(0..count as u32);
-        self.order_scratch.clear();
-        self.order_scratch.resize(count, 0);
+        self.sorted.clear();
+        self.sorted.resize(
+            count,
+            Proposal {
+                key: 0.0,
+                from: 0,
+                to: 0,
+            },
+        );
         for (digit, counts) in histogram.iter_mut().enumerate() {
             let shift = 11 * digit;
             // A digit shared by every key sorts nothing.
@@ -512,12 +517,12 @@ impl Engine {
                 *n = sum;
                 sum += here;
             }
-            for &i in &self.order {
-                let d = ((self.sort_keys[i as usize] >> shift) & 2047) as usize;
-                self.order_scratch[counts[d] as usize] = i;
+            for p in &self.proposals {
+                let d = ((bits(p) >> shift) & 2047) as usize;
+                self.sorted[counts[d] as usize] = *p;
                 counts[d] += 1;
             }
-            std::mem::swap(&mut self.order, &mut self.order_scratch);
+            std::mem::swap(&mut self.proposals, &mut self.sorted);
         }
     }
 
@@ -589,8 +594,8 @@ impl Engine {
             let goal = self.live_triangles - settings.target_triangles;
             // Each collapse removes about two triangles.
             let goal_rank = goal / 2;
-            let pass_limit = if !relaxed && goal_rank < self.order.len() {
-                PASS_ERROR_FACTOR * self.proposals[self.order[goal_rank] as usize].key
+            let pass_limit = if !relaxed && goal_rank < self.proposals.len() {
+                PASS_ERROR_FACTOR * self.proposals[goal_rank].key
             } else {
                 f64::INFINITY
             };
@@ -602,7 +607,7 @@ impl Engine {
                 if self.live_triangles <= settings.target_triangles {
                     break;
                 }
-                let from_sorted = self.order.get(next).map(|&i| self.proposals[i as usize]);
+                let from_sorted = self.proposals.get(next).copied();
                 let from_deferred = self.deferred.peek().map(|&Reverse((k, x, y))| Proposal {
                     key: f64::from_bits(k),
                     from: x,
@@ -666,7 +671,7 @@ impl Engine {
             if std::env::var_os("MESHWALK_TRACE").is_some() {
                 eprintln!(
                     "pass: proposals {} processed {} triangles {} -> {} relaxed {relaxed} limit {pass_limit:.3e} stats {:?}",
-                    self.order.len(),
+                    self.proposals.len(),
                     next,
                     start_triangles,
                     self.live_triangles,
