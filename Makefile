@@ -7,7 +7,7 @@ FUZZ_TARGETS := obj tds gltf ply
 VALIDATOR := tools/gltf-validator
 DEMO_OUT := target/demo
 
-.PHONY: demo test lint unit-tests toolchain validator fuzz fuzz-tools clean
+.PHONY: demo test lint unit-tests toolchain validator bench fuzz fuzz-tools clean
 
 ## demo: build the CLI and run it on the small models the repository carries.
 demo: toolchain
@@ -39,6 +39,12 @@ validator: $(VALIDATOR)/node_modules/.package-lock.json
 $(VALIDATOR)/node_modules/.package-lock.json: $(VALIDATOR)/package-lock.json
 	@command -v $(NPM) >/dev/null || { echo "npm not found: install Node.js 20 or later"; exit 1; }
 	$(NPM) ci --prefix $(VALIDATOR) --no-audit --no-fund
+
+## bench: the benchmarks, each against its named peer in the same run (not part of test).
+bench: toolchain
+	$(CARGO) bench -p meshwalk-simplify --bench versus_meshopt
+	$(CARGO) bench -p meshwalk-spatial --bench spatial
+	$(CARGO) bench -p meshwalk-campus --bench generate
 
 ## fuzz: run each loader's fuzz target for FUZZ_SECONDS (needs a nightly toolchain).
 fuzz: $(addprefix fuzz-,$(FUZZ_TARGETS))
