@@ -1,0 +1,121 @@
+// Fetching the package: the manifest, the two blobs and the coarse bundle first (one
+// request gives a complete view, docs/FORMAT.md), then finer bundles as the view asks
+// for them — nearest objects first, a few requests at a time.
+
+import type { Manifest } from './manifest';
+
+/** Reads a response body, reporting bytes as they arrive. */
+export async function fetchBytes(url: string, onBytes: (n: number) => void): Promise<Uint8Array> {
+  const res = await fetch(url);
+  if (!res.ok) throw new Error(`${url}: HTTP ${res.status}`);
+  if (!res.body) {
+    const buf = new Uint8Array(await res.arrayBuffer());
+    onBytes(buf.byteLength);
+    return buf;
+  }
+  const reader = res.body.getReader();
+  const chunks: Uint8Array[] = [];
+  let total = 0;
+  for (;;) {
+    const { done, value } = await reader.read();
+    if (done) break;
+    chunks.push(value);
+    total += value.byteLength;
+    onBytes(value.byteLength);
+  }
+  const out = new Uint8Array(total);
+  let at = 0;
+  for (const c of chunks) {
+    out.set(c, at);
+    at += c.byteLength;
+  }
+  return out;
+}
+
+const NONE = 0;
+const LOADING = 1;
+const LOADED = 2;
+const FAILED = 3;
+
+/** The refinement queue: each frame the viewer says which files it wants and how badly. */
+export class FileQueue {
+  private readonly state: Uint8Array;
+  private readonly priority: Float64Array;
+  private readonly wantedList: number[] = [];
+  active = 0;
+  /** Files fetched and adopted, bytes of them. */
+  loadedFiles = 0;
+  loadedBytes = 0;
+  failures = 0;
+
+  constructor(
+    private readonly manifest: Manifest,
+    private readonly load: (file: number) => Promise<void>,
+    readonly maxActive = 4,
+  ) {
+    this.state = new Uint8Array(manifest.files.length);
+    this.priority = new Float64Array(manifest.files.length).fill(Infinity);
+  }
+
+  isLoaded(file: number): boolean {
+    return this.state[file] === LOADED;
+  }
+
+  /** Marks a file loaded by someone else (the coarse bundle). */
+  markLoaded(file: number): void {
+    if (this.state[file] !== LOADED) {
+      this.state[file] = LOADED;
+      this.loadedFiles++;
+      this.loadedBytes += this.manifest.files[file]?.bytes ?? 0;
+    }
+  }
+
+  /** Starts a frame's wishes. */
+  begin(): void {
+    for (const f of this.wantedList) this.priority[f] = Infinity;
+    this.wantedList.length = 0;
+  }
+
+  /** Asks for `file`; lower `priority` (distance, m) is fetched sooner. */
+  want(file: number, priority: number): void {
+    if (this.state[file] !== NONE) return;
+    const p = this.priority[file]!;
+    if (p === Infinity) this.wantedList.push(file);
+    if (priority < p) this.priority[file] = priority;
+  }
+
+  /** Files wanted this frame and not yet loaded or loading. */
+  get pending(): number {
+    return this.wantedList.length;
+  }
+
+  /** Starts the most wanted fetches, up to `maxActive` at once. */
+  pump(): void {
+    while (this.active < this.maxActive) {
+      let best = -1;
+      let bestP = Infinity;
+      for (const f of this.wantedList) {
+        const p = this.priority[f]!;
+        if (this.state[f] === NONE && p < bestP) {
+          best = f;
+          bestP = p;
+        }
+      }
+      if (best < 0) return;
+      this.state[best] = LOADING;
+      this.active++;
+      this.load(best).then(
+        () => {
+          this.active--;
+          this.markLoaded(best);
+        },
+        (e: unknown) => {
+          this.active--;
+          this.state[best] = FAILED;
+          this.failures++;
+          console.warn(`meshwalk: ${this.manifest.files[best]?.path}: ${String(e)}`);
+        },
+      );
+    }
+  }
+}

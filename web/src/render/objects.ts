@@ -1,0 +1,112 @@
+// The scene's objects as three.js sees them: per object id and level, the Object3D that
+// a GLB bundle brought (or null until it arrives). Which of them is visible is decided
+// each frame by the core's cull, not by three.js (frustumCulled is off everywhere).
+
+import * as THREE from 'three';
+import type { GLTF } from 'three/examples/jsm/loaders/GLTFLoader.js';
+import type { FileEntry, Manifest } from '../engine/manifest';
+
+export class ObjectTable {
+  readonly root = new THREE.Group();
+  /** levels[id][level]: the level's node, null until its bundle is in. */
+  readonly levels: (THREE.Object3D | null)[][];
+  /** Hysteresis state: the level each object wants (−1: never seen). */
+  readonly wanted: Int16Array;
+  /** Canonical three.js material per manifest material (first bundle to bring it). */
+  private readonly materials: (THREE.Material | null)[];
+  private shown: THREE.Object3D[] = [];
+  private next: THREE.Object3D[] = [];
+  /** Geometry bytes uploaded (positions, normals, uvs, indices), for the memory estimate. */
+  geometryBytes = 0;
+  textureBytes = 0;
+
+  constructor(readonly manifest: Manifest) {
+    this.levels = manifest.objects.map((o) => o.levels.map(() => null));
+    this.wanted = new Int16Array(manifest.objects.length).fill(-1);
+    this.materials = manifest.materials.map(() => null);
+    this.root.matrixAutoUpdate = false;
+    this.root.name = 'meshwalk-objects';
+  }
+
+  isLoaded(id: number, level: number): boolean {
+    return this.levels[id]?.[level] != null;
+  }
+
+  /** Adopts the nodes of a parsed bundle: node k is object file.objects[k]. */
+  async adopt(file: FileEntry, gltf: GLTF): Promise<void> {
+    const parser = gltf.parser;
+    for (let k = 0; k < file.objects.length; k++) {
+      const id = file.objects[k]!;
+      const object = this.manifest.objects[id];
+      if (!object) continue;
+      const level = file.level ?? object.levels.length - 1;
+      if (this.levels[id]![level]) continue;
+      const node = (await parser.getDependency('node', k)) as THREE.Object3D;
+      node.removeFromParent();
+      node.visible = false;
+      node.traverse((o) => {
+        o.matrixAutoUpdate = false;
+        o.frustumCulled = false;
+        const mesh = o as THREE.Mesh;
+        if (mesh.isMesh) this.adoptMesh(mesh, file, parser.associations);
+      });
+      node.updateMatrixWorld(true);
+      this.root.add(node);
+      this.levels[id]![level] = node;
+    }
+  }
+
+  /** Shares one material (and texture) per manifest material across bundles. */
+  private adoptMesh(mesh: THREE.Mesh, file: FileEntry, associations: Map<unknown, { materials?: number }>): void {
+    const g = mesh.geometry;
+    for (const name in g.attributes) {
+      const a = g.attributes[name] as THREE.BufferAttribute;
+      this.geometryBytes += a.array.byteLength;
+    }
+    if (g.index) this.geometryBytes += g.index.array.byteLength;
+    const material = mesh.material as THREE.Material;
+    const glbIndex = associations.get(material)?.materials;
+    const manifestIndex = glbIndex === undefined ? undefined : file.materials[glbIndex];
+    if (manifestIndex === undefined) return;
+    const canonical = this.materials[manifestIndex];
+    if (!canonical) {
+      this.materials[manifestIndex] = material;
+      const map = (material as THREE.MeshStandardMaterial).map;
+      if (map?.image) {
+        const img = map.image as { width?: number; height?: number };
+        this.textureBytes += Math.round((img.width ?? 0) * (img.height ?? 0) * 4 * 1.33);
+      }
+      return;
+    }
+    if (canonical !== material) {
+      mesh.material = canonical;
+      (material as THREE.MeshStandardMaterial).map?.dispose();
+      material.dispose();
+    }
+  }
+
+  /** Starts a frame's selection. */
+  begin(): void {
+    this.next.length = 0;
+  }
+
+  /** Marks object `id` to be drawn at `level` this frame. */
+  show(id: number, level: number): void {
+    const node = this.levels[id]?.[level];
+    if (node) this.next.push(node);
+  }
+
+  /** Ends the selection: hides what was shown and is not any more, shows the rest. */
+  commit(): void {
+    for (const n of this.shown) n.visible = false;
+    for (const n of this.next) n.visible = true;
+    const t = this.shown;
+    this.shown = this.next;
+    this.next = t;
+  }
+
+  /** Every three.js material in use (for context-loss recovery and highlight). */
+  forEachMaterial(f: (m: THREE.Material) => void): void {
+    for (const m of this.materials) if (m) f(m);
+  }
+}

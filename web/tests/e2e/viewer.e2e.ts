@@ -1,0 +1,174 @@
+// The viewer in a real Chromium emulating a phone, against a site built and served by
+// the meshwalk CLI. Input is real touch (CDP touch events → pointer events); the
+// position, label and stats are read from window.meshwalk (docs/VIEWER.md).
+
+import path from 'node:path';
+import type { ChildProcess } from 'node:child_process';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import {
+  GEO,
+  PHONE,
+  RESULTS,
+  buildSite,
+  launchPhone,
+  longPress,
+  openViewer,
+  screenshotVariance,
+  serve,
+  sleep,
+  swipe,
+  tap,
+  type Phone,
+} from './harness';
+
+let url = '';
+let server: ChildProcess | undefined;
+let phone: Phone;
+
+const CENTER: [number, number] = [PHONE.width / 2, PHONE.height / 2];
+type V3 = [number, number, number];
+const position = () => phone.page.evaluate(() => window.meshwalk!.position as V3);
+const heading = () => phone.page.evaluate(() => window.meshwalk!.heading);
+
+/** lat/lon of a model point by FORMAT.md's equirectangular formula (independent of the viewer's). */
+function latLonOf(x: number, z: number): { latitude: number; longitude: number } {
+  const R = 6378137;
+  const lat0 = (GEO.latitude_deg * Math.PI) / 180;
+  return {
+    latitude: GEO.latitude_deg + ((-z / R) * 180) / Math.PI,
+    longitude: GEO.longitude_deg + ((x / (R * Math.cos(lat0))) * 180) / Math.PI,
+  };
+}
+
+beforeAll(async () => {
+  const { site, meshwalk } = buildSite();
+  const s = await serve(meshwalk, site);
+  url = s.url;
+  server = s.server;
+  phone = await launchPhone();
+  await phone.context.grantPermissions(['geolocation'], { origin: new URL(url).origin });
+  // DPR 1 drawing keeps software GL fast; the page still sees devicePixelRatio 3.
+  await openViewer(phone, url, '?dpr=1');
+}, 240_000);
+
+afterAll(async () => {
+  await phone?.close();
+  server?.kill();
+});
+
+describe('phone viewer', () => {
+  it('loads with no console errors and draws a non-blank view', async () => {
+    await phone.page.waitForFunction(() => window.meshwalk!.stats.frame > 5);
+    const sd = await screenshotVariance(phone.page, path.join(RESULTS, 'phone-first-view.png'));
+    expect(sd).toBeGreaterThan(8);
+    const loading = await phone.page.evaluate(() => window.meshwalk!.loading);
+    expect(loading.state === 'complete' || loading.state === 'refining').toBe(true);
+    expect(loading.firstViewMs).toBeLessThan(10000);
+    expect(await phone.page.evaluate(() => window.devicePixelRatio)).toBe(3);
+    expect(phone.errors).toEqual([]);
+  });
+
+  it('a swipe up moves the walker forward', async () => {
+    await phone.page.evaluate(() => window.meshwalk!.setPosition(0, 20, { headingDeg: 0 }));
+    const before = await position();
+    const h = ((await heading()) * Math.PI) / 180;
+    await swipe(phone.cdp, [195, 650], [195, 400], 400, 300);
+    await sleep(400);
+    const after = await position();
+    const forward = (after[0] - before[0]) * Math.sin(h) - (after[2] - before[2]) * Math.cos(h);
+    expect(forward).toBeGreaterThan(0.3);
+    expect(Math.abs(after[1] - before[1])).toBeLessThan(0.05);
+  });
+
+  it('walking straight at a wall for 10 s ends in front of it, never beyond', async () => {
+    // The Library's east wall is the plane x = −5 (campus-mini.obj); stand 6 m east of
+    // it and face west (heading 270).
+    expect(await phone.page.evaluate(() => window.meshwalk!.setPosition(1, 0, { headingDeg: 270 }))).toBe(true);
+    const xs: number[] = [];
+    const poll = setInterval(() => {
+      void position().then((p) => xs.push(p[0]), () => {});
+    }, 100);
+    await swipe(phone.cdp, [195, 700], [195, 450], 300, 10_000);
+    clearInterval(poll);
+    await sleep(300);
+    const end = await position();
+    xs.push(end[0]);
+    expect(Math.min(...xs)).toBeGreaterThan(-5);
+    expect(end[0]).toBeLessThan(-5 + 0.6); // it reached the wall: radius 0.25 + skin
+    expect(Math.abs(end[2])).toBeLessThan(0.5); // and did not slide off sideways
+  }, 30_000);
+
+  it('a long press on the Library shows "Library", a tap elsewhere closes it', async () => {
+    await phone.page.evaluate(() => window.meshwalk!.setPosition(10, 0, { headingDeg: 270 }));
+    await sleep(300);
+    await longPress(phone.cdp, CENTER, 800);
+    await phone.page.waitForFunction(() => window.meshwalk!.label !== null, null, { timeout: 5000 });
+    const label = await phone.page.evaluate(() => window.meshwalk!.label);
+    expect(label?.name).toBe('Library');
+    expect(await phone.page.locator('#label .name').textContent()).toBe('Library');
+    expect(await phone.page.locator('#label').isVisible()).toBe(true);
+    await tap(phone.cdp, [100, 200]);
+    await phone.page.waitForFunction(() => window.meshwalk!.label === null, null, { timeout: 5000 });
+    expect(await phone.page.locator('#label').isVisible()).toBe(false);
+  });
+
+  it('"Locate me" at a known point of the campus puts the walker there', async () => {
+    const target = { x: 15, z: 12 };
+    await phone.context.setGeolocation({ ...latLonOf(target.x, target.z), accuracy: 5 });
+    await phone.page.locator('#btn-locate').tap();
+    await phone.page.waitForFunction(() => window.meshwalk!.message.startsWith('You are here'), null, { timeout: 10000 });
+    const p = await phone.page.evaluate(() => window.meshwalk!.feet as V3);
+    expect(Math.hypot(p[0] - target.x, p[2] - target.z)).toBeLessThan(2);
+    expect(Math.abs(p[1])).toBeLessThan(0.05);
+  });
+
+  it('"Locate me" outside the campus says so and does not jump', async () => {
+    const before = await position();
+    await phone.context.setGeolocation({ ...latLonOf(0, -3000), accuracy: 10 });
+    await phone.page.locator('#btn-locate').tap();
+    await phone.page.waitForFunction(() => window.meshwalk!.message.includes('outside'), null, { timeout: 10000 });
+    expect(await phone.page.locator('#toast').textContent()).toMatch(/outside the model's area \(about 3\.0 km/);
+    const after = await position();
+    expect(Math.hypot(after[0] - before[0], after[2] - before[2])).toBeLessThan(0.01);
+  });
+
+  it('"Locate me" with the permission refused gives a clear message', async () => {
+    await phone.context.clearPermissions();
+    await phone.page.locator('#btn-locate').tap();
+    await phone.page.waitForFunction(() => window.meshwalk!.message.includes('permission'), null, { timeout: 10000 });
+    expect(await phone.page.locator('#toast').textContent()).toContain('Location permission was refused');
+  });
+
+  it('with culling on, a street-level view draws at most 25 % of the triangles', async () => {
+    // On the lawn's south edge, looking south, away from both buildings.
+    await phone.page.evaluate(() => window.meshwalk!.setPosition(0, 28, { headingDeg: 180 }));
+    const frame = await phone.page.evaluate(() => window.meshwalk!.stats.frame);
+    await phone.page.waitForFunction((f) => window.meshwalk!.stats.frame > f + 3, frame);
+    const on = await phone.page.evaluate(() => window.meshwalk!.stats);
+    expect(on.triangles / on.trianglesTotal).toBeLessThanOrEqual(0.25);
+    expect(on.visible).toBeLessThan(on.objects);
+    // Culling off: every object is drawn.
+    await phone.page.evaluate(() => window.meshwalk!.configure({ culling: false }));
+    const f2 = await phone.page.evaluate(() => window.meshwalk!.stats.frame);
+    await phone.page.waitForFunction((f) => window.meshwalk!.stats.frame > f + 3, f2);
+    const off = await phone.page.evaluate(() => window.meshwalk!.stats);
+    expect(off.visible).toBe(off.objects);
+    expect(off.triangles).toBeGreaterThan(on.triangles);
+    await phone.page.evaluate(() => window.meshwalk!.configure({ culling: true }));
+  });
+
+  it('keeps working through a WebGL context loss', async () => {
+    await phone.page.evaluate(() => {
+      const gl = (document.getElementById('view') as HTMLCanvasElement).getContext('webgl2')!;
+      const ext = gl.getExtension('WEBGL_lose_context')!;
+      ext.loseContext();
+      setTimeout(() => ext.restoreContext(), 300);
+    });
+    await sleep(1200);
+    const f = await phone.page.evaluate(() => window.meshwalk!.stats.frame);
+    await phone.page.waitForFunction((n) => window.meshwalk!.stats.frame > n + 3, f, { timeout: 10000 });
+    const sd = await screenshotVariance(phone.page, path.join(RESULTS, 'phone-after-context-loss.png'));
+    expect(sd).toBeGreaterThan(8);
+    expect(phone.errors).toEqual([]);
+  });
+});
