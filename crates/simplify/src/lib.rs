@@ -29,14 +29,23 @@
 //! assert!(result.error < 1e-6);
 //! ```
 //!
-//! Modules, one algorithm each: `weld` (position-welded working topology), `quadric`
-//! (plane quadrics, eq. 1–5), `classify` (feature edges and vertex kinds), `collapse`
-//! (the priority queue, safety tests and the collapse itself).
+//! [`compare`] measures the result: symmetric Hausdorff and mean surface distance
+//! between two meshes (seeded Metro-style sampling, exact point-to-triangle distances).
+//! [`lod_chain`] makes several levels in one run, each from the previous.
+//!
+//! Modules, one algorithm each: `weld` (position-welded working topology, flat fans),
+//! `quadric` (plane quadrics, eq. 1–5), `classify` (feature edges and vertex kinds),
+//! `collapse` (passes of sorted proposals, safety tests, the collapse itself), `bvh`
+//! (closest point on triangles) and `compare` (surface distance).
 
+mod bvh;
 mod classify;
 mod collapse;
+mod compare;
 mod quadric;
 mod weld;
+
+pub use compare::{compare, CompareOptions, Comparison, OneSided};
 
 use meshwalk_mesh::{IndexedMesh, MaterialRange, MeshError};
 
@@ -292,4 +301,67 @@ pub fn simplify(
 
 fn pick<T: Copy>(values: &[T], used: &[u32]) -> Vec<T> {
     used.iter().map(|&v| values[v as usize]).collect()
+}
+
+/// Simplifies `mesh` to several levels in one run, each level from the previous one (so
+/// a chain costs little more than its first level, and each level's vertices are a
+/// subset of the previous level's — what a progressive stream needs).
+///
+/// `ratios` are fractions of `mesh`'s triangles, strictly decreasing, each in (0, 1];
+/// level i aims at `round(ratios[i] × triangles)`. `options.target` is ignored; the
+/// other options apply to every level.
+///
+/// In each [`Simplified`]: `mesh` is the level, `vertex_origin` names vertices of the
+/// *original* `mesh`, `error` is the sum of the chain's step errors up to this level,
+/// each rescaled to the original's bbox diagonal (a bound-like figure, not a
+/// measurement: use [`compare`] against the original for that), and `target_reached` /
+/// `stop` are this level's own.
+pub fn lod_chain(
+    mesh: &IndexedMesh,
+    ratios: &[f32],
+    options: &SimplifyOptions,
+) -> Result<Vec<Simplified>, SimplifyError> {
+    let mut previous_ratio = f32::INFINITY;
+    for &r in ratios {
+        check(
+            "LOD ratio",
+            r,
+            r > 0.0 && r <= 1.0 && r < previous_ratio,
+            "strictly decreasing, each in (0, 1]",
+        )?;
+        previous_ratio = r;
+    }
+    let diagonal = |m: &IndexedMesh| {
+        let aabb = m.aabb();
+        if m.positions.is_empty() {
+            0.0
+        } else {
+            (aabb.max.as_dvec3() - aabb.min.as_dvec3()).length()
+        }
+    };
+    let original_diagonal = diagonal(mesh);
+    let input_triangles = mesh.triangle_count();
+    let mut levels: Vec<Simplified> = Vec::with_capacity(ratios.len());
+    for &r in ratios {
+        let target = (f64::from(r) * input_triangles as f64).round() as usize;
+        let step_options = SimplifyOptions {
+            target: Target::Triangles(target),
+            ..*options
+        };
+        let source = levels.last().map_or(mesh, |l| &l.mesh);
+        let mut level = simplify(source, &step_options)?;
+        let step_scale = if original_diagonal > 0.0 {
+            diagonal(source) / original_diagonal
+        } else {
+            1.0
+        };
+        if let Some(parent) = levels.last() {
+            for v in &mut level.vertex_origin {
+                *v = parent.vertex_origin[*v as usize];
+            }
+            level.error = parent.error + (f64::from(level.error) * step_scale) as f32;
+        }
+        levels.push(level);
+    }
+    Ok(levels)
 }

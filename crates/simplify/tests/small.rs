@@ -415,3 +415,32 @@ fn output_is_deterministic() {
     let b = run(&mesh, Target::Ratio(0.2));
     assert_eq!(a, b);
 }
+
+/// A chain of three levels: each level is a subset of the previous one, reaches its
+/// triangle count of the *original*, and names original vertices.
+#[test]
+fn a_lod_chain_nests_its_levels() {
+    use meshwalk_simplify::lod_chain;
+    let mesh = sphere(16, 24);
+    let levels = lod_chain(&mesh, &[0.5, 0.25, 0.1], &SimplifyOptions::default()).unwrap();
+    assert_eq!(levels.len(), 3);
+    let n = mesh.triangle_count() as f64;
+    for (level, ratio) in levels.iter().zip([0.5, 0.25, 0.1]) {
+        level.mesh.validate().unwrap();
+        assert!(level.target_reached);
+        assert!(level.triangles <= (ratio * n).round() as usize);
+        for (v, &origin) in level.vertex_origin.iter().enumerate() {
+            assert_eq!(level.mesh.positions[v], mesh.positions[origin as usize]);
+        }
+        let stats = topology_stats(&level.mesh);
+        assert_eq!((stats.boundary_edges, stats.non_manifold_edges), (0, 0));
+    }
+    for pair in levels.windows(2) {
+        assert!(pair[1]
+            .vertex_origin
+            .iter()
+            .all(|v| pair[0].vertex_origin.contains(v)));
+        assert!(pair[1].error >= pair[0].error);
+    }
+    assert!(lod_chain(&mesh, &[0.5, 0.6], &SimplifyOptions::default()).is_err());
+}

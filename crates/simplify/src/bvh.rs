@@ -1,0 +1,263 @@
+//! A small bounding-volume hierarchy over triangles for exact closest-point queries
+//! (what [`crate::compare`] needs): flat arrays, built once by median splits, queried
+//! with an explicit stack, nearer child first.
+//!
+//! Layout: `nodes[0]` is the root; an inner node's children are `first` and `first + 1`;
+//! a leaf holds `triangles[first..first + count]` (indices into the mesh's triangles).
+
+use meshwalk_geom::DVec3;
+
+/// Triangles per leaf at most: a few exact distance tests cost less than a deeper tree.
+const LEAF_SIZE: usize = 4;
+
+#[derive(Clone, Copy)]
+struct Node {
+    min: DVec3,
+    max: DVec3,
+    first: u32,
+    /// Triangles in a leaf; 0 for an inner node.
+    count: u32,
+}
+
+/// Closest points on a fixed set of triangles.
+pub(crate) struct Bvh {
+    nodes: Vec<Node>,
+    triangles: Vec<u32>,
+    corners: Vec<[DVec3; 3]>,
+    stack: Vec<u32>,
+}
+
+impl Bvh {
+    /// Builds the hierarchy over `corners` (one entry per triangle).
+    pub(crate) fn new(corners: Vec<[DVec3; 3]>) -> Bvh {
+        let mut triangles: Vec<u32> = (0..corners.len() as u32).collect();
+        let centroids: Vec<DVec3> = corners.iter().map(|t| (t[0] + t[1] + t[2]) / 3.0).collect();
+        let mut nodes = Vec::with_capacity(2 * corners.len() / LEAF_SIZE + 1);
+        if !corners.is_empty() {
+            nodes.push(Node {
+                min: DVec3::ZERO,
+                max: DVec3::ZERO,
+                first: 0,
+                count: corners.len() as u32,
+            });
+            // (node, first, count) still to split or bound.
+            let mut work = vec![(0usize, 0usize, corners.len())];
+            while let Some((node, first, count)) = work.pop() {
+                let range = &mut triangles[first..first + count];
+                let (mut min, mut max) =
+                    (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+                let (mut cmin, mut cmax) = (min, max);
+                for &t in range.iter() {
+                    for p in corners[t as usize] {
+                        min = min.min(p);
+                        max = max.max(p);
+                    }
+                    cmin = cmin.min(centroids[t as usize]);
+                    cmax = cmax.max(centroids[t as usize]);
+                }
+                nodes[node].min = min;
+                nodes[node].max = max;
+                if count <= LEAF_SIZE {
+                    nodes[node].first = first as u32;
+                    nodes[node].count = count as u32;
+                    continue;
+                }
+                let extent = cmax - cmin;
+                let axis = if extent.x >= extent.y && extent.x >= extent.z {
+                    0
+                } else if extent.y >= extent.z {
+                    1
+                } else {
+                    2
+                };
+                let half = count / 2;
+                range.select_nth_unstable_by(half, |&a, &b| {
+                    centroids[a as usize][axis]
+                        .total_cmp(&centroids[b as usize][axis])
+                        .then(a.cmp(&b))
+                });
+                let left = nodes.len();
+                nodes[node].first = left as u32;
+                nodes[node].count = 0;
+                for _ in 0..2 {
+                    nodes.push(Node {
+                        min: DVec3::ZERO,
+                        max: DVec3::ZERO,
+                        first: 0,
+                        count: 0,
+                    });
+                }
+                work.push((left, first, half));
+                work.push((left + 1, first + half, count - half));
+            }
+        }
+        Bvh {
+            nodes,
+            triangles,
+            corners,
+            stack: Vec::with_capacity(64),
+        }
+    }
+
+    /// The squared distance from `p` to the nearest triangle (∞ when there is none).
+    pub(crate) fn distance_squared(&mut self, p: DVec3) -> f64 {
+        let mut best = f64::INFINITY;
+        if self.nodes.is_empty() {
+            return best;
+        }
+        self.stack.clear();
+        self.stack.push(0);
+        while let Some(n) = self.stack.pop() {
+            let node = self.nodes[n as usize];
+            if box_distance_squared(&node, p) >= best {
+                continue;
+            }
+            if node.count > 0 {
+                let first = node.first as usize;
+                for &t in &self.triangles[first..first + node.count as usize] {
+                    let [a, b, c] = self.corners[t as usize];
+                    best = best.min(point_triangle_distance_squared(p, a, b, c));
+                }
+            } else {
+                let (l, r) = (node.first, node.first + 1);
+                let dl = box_distance_squared(&self.nodes[l as usize], p);
+                let dr = box_distance_squared(&self.nodes[r as usize], p);
+                // Popped last is visited first: push the farther child first.
+                if dl < dr {
+                    self.stack.push(r);
+                    self.stack.push(l);
+                } else {
+                    self.stack.push(l);
+                    self.stack.push(r);
+                }
+            }
+        }
+        best
+    }
+}
+
+#[inline]
+fn box_distance_squared(node: &Node, p: DVec3) -> f64 {
+    let d = (node.min - p).max(p - node.max).max(DVec3::ZERO);
+    d.length_squared()
+}
+
+/// Exact squared distance from `p` to triangle `abc` (Ericson, *Real-Time Collision
+/// Detection* §5.1.5: the Voronoi region of `p` decides the closest feature). A
+/// degenerate triangle falls through to its edges and vertices.
+pub(crate) fn point_triangle_distance_squared(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    let ab = b - a;
+    let ac = c - a;
+    let ap = p - a;
+    let d1 = ab.dot(ap);
+    let d2 = ac.dot(ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return ap.length_squared();
+    }
+    let bp = p - b;
+    let d3 = ab.dot(bp);
+    let d4 = ac.dot(bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return bp.length_squared();
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return (p - (a + ab * v)).length_squared();
+    }
+    let cp = p - c;
+    let d5 = ab.dot(cp);
+    let d6 = ac.dot(cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return cp.length_squared();
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return (p - (a + ac * w)).length_squared();
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (p - (b + (c - b) * w)).length_squared();
+    }
+    let denom = va + vb + vc;
+    if denom.abs() <= f64::MIN_POSITIVE || !denom.is_finite() {
+        // Degenerate: the nearest of the three edges.
+        return segment_distance_squared(p, a, b)
+            .min(segment_distance_squared(p, b, c))
+            .min(segment_distance_squared(p, c, a));
+    }
+    let v = vb / denom;
+    let w = vc / denom;
+    (p - (a + ab * v + ac * w)).length_squared()
+}
+
+fn segment_distance_squared(p: DVec3, a: DVec3, b: DVec3) -> f64 {
+    let ab = b - a;
+    let l = ab.length_squared();
+    let t = if l > 0.0 {
+        ((p - a).dot(ab) / l).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + ab * t)).length_squared()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compare::SplitMix;
+
+    fn random_point(rng: &mut SplitMix, scale: f64) -> DVec3 {
+        DVec3::new(rng.unit(), rng.unit(), rng.unit()) * scale
+    }
+
+    #[test]
+    fn closest_distance_matches_brute_force() {
+        let mut rng = SplitMix(0x5eed);
+        for round in 0..20 {
+            let count = 1 + round * 13;
+            let corners: Vec<[DVec3; 3]> = (0..count)
+                .map(|_| {
+                    let a = random_point(&mut rng, 10.0);
+                    [
+                        a,
+                        a + random_point(&mut rng, 2.0),
+                        a + random_point(&mut rng, 2.0),
+                    ]
+                })
+                .collect();
+            let mut bvh = Bvh::new(corners.clone());
+            for _ in 0..200 {
+                let p = random_point(&mut rng, 12.0) - DVec3::ONE;
+                let brute = corners
+                    .iter()
+                    .map(|&[a, b, c]| point_triangle_distance_squared(p, a, b, c))
+                    .fold(f64::INFINITY, f64::min);
+                assert_eq!(bvh.distance_squared(p), brute, "round {round}, point {p}");
+            }
+        }
+    }
+
+    #[test]
+    fn distances_to_a_triangle_by_region() {
+        let (a, b, c) = (DVec3::ZERO, DVec3::X, DVec3::Y);
+        let d = |p: DVec3| point_triangle_distance_squared(p, a, b, c);
+        assert_eq!(d(DVec3::new(0.25, 0.25, 2.0)), 4.0);
+        assert_eq!(d(DVec3::new(-1.0, -1.0, 0.0)), 2.0);
+        assert_eq!(d(DVec3::new(0.5, -3.0, 0.0)), 9.0);
+        assert!((d(DVec3::new(1.0, 1.0, 0.0)) - 0.5).abs() < 1e-15);
+        // A degenerate (collinear) triangle is its longest edge.
+        let line = point_triangle_distance_squared(DVec3::new(0.5, 1.0, 0.0), a, b, b * 0.5);
+        assert_eq!(line, 1.0);
+    }
+
+    #[test]
+    fn an_empty_tree_is_infinitely_far() {
+        assert_eq!(
+            Bvh::new(Vec::new()).distance_squared(DVec3::ZERO),
+            f64::INFINITY
+        );
+    }
+}
