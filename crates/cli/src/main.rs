@@ -1,7 +1,9 @@
 //! The `meshwalk` command. Argument parsing, messages and exit codes live here; every
 //! algorithm lives in the library crates.
 
+mod build;
 mod convert;
+mod demo;
 mod info;
 mod load_args;
 mod serve;
@@ -30,6 +32,10 @@ enum Command {
     Simplify(simplify::SimplifyArgs),
     /// Serve a site folder over HTTP, on this machine or (with --host 0.0.0.0) the LAN.
     Serve(serve::ServeArgs),
+    /// Build a static walkthrough site from models: LODs, octree, collision, viewer.
+    Build(build::BuildArgs),
+    /// Build the generated demo campus into a site and serve it.
+    Demo(demo::DemoArgs),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +44,8 @@ fn main() -> ExitCode {
         Command::Info(args) => info::run(&args),
         Command::Convert(args) => convert::run(&args),
         Command::Serve(args) => serve::run(&args),
+        Command::Build(args) => build::run(&args),
+        Command::Demo(args) => demo::run(&args),
         Command::Simplify(args) => simplify::run(&args),
     };
     match result {

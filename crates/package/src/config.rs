@@ -1,0 +1,248 @@
+//! `scene.toml`: what the model files cannot say — names and descriptions for their
+//! objects, where the scene is on Earth, where the walker starts, and LOD targets.
+//!
+//! ```toml
+//! up = "z"                      # the sources' up axis (default y)
+//! meters_per_unit = 0.01        # the sources' unit (default: what the loader found)
+//! lod_ratios = [0.5, 0.25, 0.1] # triangles kept per level, of full detail
+//! eye_height_m = 1.7
+//!
+//! [georeference]                # origin is a source-frame point (default 0, 0, 0)
+//! latitude_deg = 30.5119
+//! longitude_deg = 114.4136
+//! altitude_m = 25.0
+//! heading_deg = 0.0
+//! origin = [0.0, 0.0, 0.0]
+//!
+//! [spawn]                       # the feet, source frame
+//! position = [0.0, 0.0, 40.0]
+//! yaw_deg = 0.0
+//!
+//! [objects."Library"]           # keyed by the source's object name
+//! name = "University Library"
+//! description = "Six floors; open 8:00-22:00"
+//! ```
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+/// The file name `meshwalk build` looks for in input folders.
+pub const SCENE_FILE: &str = "scene.toml";
+
+/// The contents of a `scene.toml`; every field is optional.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneConfig {
+    /// The sources' up axis: `y` or `z`.
+    pub up: Option<UpName>,
+    /// Metres per source unit, replacing what the loaders found.
+    pub meters_per_unit: Option<f64>,
+    /// Fraction of full-detail triangles each level keeps, finest first.
+    pub lod_ratios: Option<Vec<f32>>,
+    /// H_p, metres.
+    pub eye_height_m: Option<f32>,
+    /// Where the scene is on Earth.
+    pub georeference: Option<GeoConfig>,
+    /// Where the walker starts.
+    pub spawn: Option<SpawnConfig>,
+    /// Names and descriptions, keyed by the source's object name.
+    #[serde(default)]
+    pub objects: BTreeMap<String, ObjectConfig>,
+}
+
+/// An up axis as `scene.toml` spells it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum UpName {
+    /// Y up.
+    Y,
+    /// Z up.
+    Z,
+}
+
+/// `[georeference]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeoConfig {
+    /// Degrees north.
+    pub latitude_deg: f64,
+    /// Degrees east.
+    pub longitude_deg: f64,
+    /// Ellipsoidal height, metres.
+    #[serde(default)]
+    pub altitude_m: f64,
+    /// Azimuth of the model's −Z axis, degrees clockwise from north.
+    #[serde(default)]
+    pub heading_deg: f64,
+    /// The source-frame point at that position.
+    #[serde(default)]
+    pub origin: [f64; 3],
+}
+
+/// `[spawn]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpawnConfig {
+    /// The feet, source frame.
+    pub position: [f64; 3],
+    /// View direction, degrees clockwise seen from above, from −Z.
+    #[serde(default)]
+    pub yaw_deg: f32,
+}
+
+/// `[objects."source name"]`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectConfig {
+    /// The name to show instead of the source's.
+    pub name: Option<String>,
+    /// The description to show.
+    pub description: Option<String>,
+}
+
+/// A `scene.toml` that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// It could not be read.
+    #[error("cannot read {path}: {source}")]
+    Read {
+        /// The file.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// It is not valid TOML or has fields this version does not know.
+    #[error("{path}: {message}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// The parser's message, with line and column.
+        message: String,
+    },
+    /// A value out of range.
+    #[error("{path}: {message}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl SceneConfig {
+    /// Reads and checks `path`.
+    pub fn read(path: &Path) -> Result<SceneConfig, ConfigError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            path: name.clone(),
+            source,
+        })?;
+        Self::parse(&text, &name)
+    }
+
+    /// Parses and checks `text`; `name` names it in errors.
+    pub fn parse(text: &str, name: &str) -> Result<SceneConfig, ConfigError> {
+        let config: SceneConfig = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            path: name.into(),
+            message: e.to_string().trim_end().to_owned(),
+        })?;
+        config.check().map_err(|message| ConfigError::Invalid {
+            path: name.into(),
+            message,
+        })?;
+        Ok(config)
+    }
+
+    fn check(&self) -> Result<(), String> {
+        if let Some(m) = self.meters_per_unit {
+            if !(m.is_finite() && m > 0.0) {
+                return Err(format!(
+                    "meters_per_unit is {m}, expected a positive number"
+                ));
+            }
+        }
+        if let Some(h) = self.eye_height_m {
+            if !(h.is_finite() && h > 0.0) {
+                return Err(format!("eye_height_m is {h}, expected a positive number"));
+            }
+        }
+        if let Some(ratios) = &self.lod_ratios {
+            check_lod_ratios(ratios)?;
+        }
+        if let Some(geo) = &self.georeference {
+            if !(-90.0..=90.0).contains(&geo.latitude_deg)
+                || !(-180.0..=180.0).contains(&geo.longitude_deg)
+            {
+                return Err(format!(
+                    "georeference ({}, {}) is not a latitude and longitude in degrees",
+                    geo.latitude_deg, geo.longitude_deg
+                ));
+            }
+            if !(geo.altitude_m.is_finite()
+                && geo.heading_deg.is_finite()
+                && geo.origin.iter().all(|c| c.is_finite()))
+            {
+                return Err("georeference has a non-finite value".into());
+            }
+        }
+        if let Some(spawn) = &self.spawn {
+            if !(spawn.position.iter().all(|c| c.is_finite()) && spawn.yaw_deg.is_finite()) {
+                return Err("spawn has a non-finite value".into());
+            }
+        }
+        Ok(())
+    }
+}
+
+/// LOD ratios must be in (0, 1) and strictly decreasing, finest first: each level is
+/// simplified from the one before.
+pub fn check_lod_ratios(ratios: &[f32]) -> Result<(), String> {
+    if ratios
+        .iter()
+        .any(|r| !(r.is_finite() && *r > 0.0 && *r < 1.0))
+    {
+        return Err(format!(
+            "LOD ratios {ratios:?}: each must be above 0 and below 1"
+        ));
+    }
+    if ratios.windows(2).any(|w| w[1] >= w[0]) {
+        return Err(format!("LOD ratios {ratios:?} must decrease, finest first"));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_documented_example_parses() {
+        let doc = include_str!("config.rs");
+        let example: String = doc
+            .lines()
+            .skip_while(|l| !l.starts_with("//! ```toml"))
+            .skip(1)
+            .take_while(|l| !l.starts_with("//! ```"))
+            .map(|l| l.trim_start_matches("//!").trim_start_matches(' '))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let config = SceneConfig::parse(&example, "example").unwrap();
+        assert_eq!(config.up, Some(UpName::Z));
+        assert_eq!(config.lod_ratios, Some(vec![0.5, 0.25, 0.1]));
+        assert_eq!(
+            config.objects["Library"].name.as_deref(),
+            Some("University Library")
+        );
+        assert_eq!(config.spawn.unwrap().position, [0.0, 0.0, 40.0]);
+    }
+
+    #[test]
+    fn unknown_fields_and_bad_ratios_are_refused_with_the_file_name() {
+        let error = SceneConfig::parse("colour = 3", "a/scene.toml").unwrap_err();
+        assert!(error.to_string().starts_with("a/scene.toml:"), "{error}");
+        let error = SceneConfig::parse("lod_ratios = [0.2, 0.5]", "b").unwrap_err();
+        assert!(error.to_string().contains("must decrease"), "{error}");
+    }
+}

@@ -1,0 +1,273 @@
+//! From what the user named (model files, folders, a `scene.toml`) to one scene in the
+//! package's model frame: every object's transform, the sources' units and origins
+//! baked into its vertices, so later stages and the viewer never apply a transform.
+
+use std::path::{Path, PathBuf};
+
+use meshwalk_geom::{DVec3, Mat3, Mat4, Vec3};
+use meshwalk_io::{Format, LoadOptions};
+use meshwalk_mesh::{IndexedMesh, Material, Scene, UpAxis};
+use rayon::prelude::*;
+
+use crate::config::{SceneConfig, SCENE_FILE};
+use crate::BuildError;
+
+/// The model files and the `scene.toml` found among the inputs.
+#[derive(Debug, Default)]
+pub(crate) struct Gathered {
+    /// Model files, folders expanded in path order.
+    pub models: Vec<PathBuf>,
+    /// The one `scene.toml`, if any.
+    pub config: Option<PathBuf>,
+}
+
+/// Expands folders (recursively, in path order, skipping hidden entries) into the model
+/// files they hold. A folder's own `scene.toml` (top level only) and a `scene.toml`
+/// named directly are the scene's configuration; two of them are an error, since which
+/// one wins would be a guess.
+/// The folder `site` is never read from, so that building `.` into `./site` twice does
+/// not take the first build's GLBs for inputs.
+pub(crate) fn gather(inputs: &[PathBuf], site: &Path) -> Result<Gathered, BuildError> {
+    let mut gathered = Gathered::default();
+    let site = site.canonicalize().ok();
+    for input in inputs {
+        let metadata = std::fs::metadata(input).map_err(|e| BuildError::Input {
+            path: input.clone(),
+            message: e.to_string(),
+        })?;
+        if metadata.is_dir() {
+            let config = input.join(SCENE_FILE);
+            if config.is_file() {
+                set_config(&mut gathered, config)?;
+            }
+            let before = gathered.models.len();
+            walk(input, site.as_deref(), &mut gathered.models)?;
+            if gathered.models.len() == before {
+                return Err(BuildError::Input {
+                    path: input.clone(),
+                    message: "holds no model file (.obj, .3ds, .gltf, .glb, .ply)".into(),
+                });
+            }
+        } else if input.file_name().is_some_and(|n| n == SCENE_FILE) {
+            set_config(&mut gathered, input.clone())?;
+        } else if Format::from_path(input).is_some() {
+            gathered.models.push(input.clone());
+        } else {
+            return Err(BuildError::Input {
+                path: input.clone(),
+                message:
+                    "is neither a model (.obj, .3ds, .gltf, .glb, .ply), a folder, nor scene.toml"
+                        .into(),
+            });
+        }
+    }
+    if gathered.models.is_empty() {
+        return Err(BuildError::NoModels);
+    }
+    Ok(gathered)
+}
+
+fn set_config(gathered: &mut Gathered, path: PathBuf) -> Result<(), BuildError> {
+    if let Some(first) = &gathered.config {
+        return Err(BuildError::Input {
+            path,
+            message: format!(
+                "a second scene configuration (the first is {})",
+                first.display()
+            ),
+        });
+    }
+    gathered.config = Some(path);
+    Ok(())
+}
+
+fn walk(folder: &Path, site: Option<&Path>, models: &mut Vec<PathBuf>) -> Result<(), BuildError> {
+    if site.is_some_and(|site| folder.canonicalize().is_ok_and(|f| f == site)) {
+        return Ok(());
+    }
+    let entries = std::fs::read_dir(folder).map_err(|e| BuildError::Input {
+        path: folder.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let mut paths: Vec<PathBuf> = entries
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| {
+            !p.file_name()
+                .is_some_and(|n| n.to_string_lossy().starts_with('.'))
+        })
+        .collect();
+    paths.sort();
+    for path in paths {
+        if path.is_dir() {
+            walk(&path, site, models)?;
+        } else if Format::from_path(&path).is_some() {
+            models.push(path);
+        }
+    }
+    Ok(())
+}
+
+/// One object in the model frame.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct PackObject {
+    pub name: String,
+    pub description: Option<String>,
+    pub properties: std::collections::BTreeMap<String, String>,
+    /// Model-frame geometry; material indices into [`PackScene::materials`].
+    pub mesh: IndexedMesh,
+}
+
+/// Every input merged into the model frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct PackScene {
+    pub objects: Vec<PackObject>,
+    pub materials: Vec<Material>,
+    /// Where model (0, 0, 0) is in the sources' coordinates, metres.
+    pub source_origin_m: DVec3,
+    /// Metres per unit of the first source: the unit `scene.toml`'s coordinates are in.
+    pub source_meters_per_unit: f64,
+}
+
+/// Loads every model (in parallel, results in input order) with `up` and `asset_root`;
+/// returns the scenes and the loaders' warnings.
+pub(crate) fn load_all(
+    models: &[PathBuf],
+    up: UpAxis,
+    asset_root: Option<&Path>,
+    progress: &(dyn Fn() + Sync),
+) -> Result<(Vec<Scene>, Vec<String>), BuildError> {
+    let options = LoadOptions {
+        up,
+        asset_root: asset_root.map(Path::to_path_buf),
+        ..LoadOptions::default()
+    };
+    let loaded: Vec<_> = models
+        .par_iter()
+        .map(|path| {
+            let result = meshwalk_io::load(path, &options);
+            progress();
+            result
+        })
+        .collect();
+    let mut scenes = Vec::with_capacity(loaded.len());
+    let mut warnings = Vec::new();
+    for result in loaded {
+        let loaded = result?;
+        warnings.extend(loaded.warnings.iter().map(ToString::to_string));
+        scenes.push(loaded.scene);
+    }
+    Ok((scenes, warnings))
+}
+
+/// Merges `scenes` into one model frame: metres (the config's `meters_per_unit`
+/// replacing each scene's own when set), recentred on the first scene's origin, every
+/// transform applied; then renames and describes objects as the config says.
+pub(crate) fn merge(scenes: Vec<Scene>, config: &SceneConfig) -> PackScene {
+    let meters = |scene: &Scene| config.meters_per_unit.unwrap_or(scene.meters_per_unit);
+    let source_origin_m = scenes.first().map_or(DVec3::ZERO, |s| s.origin * meters(s));
+    let mut merged = PackScene {
+        source_origin_m,
+        source_meters_per_unit: scenes.first().map_or(1.0, meters),
+        ..PackScene::default()
+    };
+    for scene in scenes {
+        let scale = meters(&scene);
+        let offset = (scene.origin * scale - source_origin_m).as_vec3();
+        let material_base = merged.materials.len() as u32;
+        for object in scene.objects {
+            let mut mesh = bake(object.mesh, object.transform, scale as f32, offset);
+            for range in &mut mesh.material_ranges {
+                range.material += material_base;
+            }
+            let overrides = config.objects.get(&object.name);
+            merged.objects.push(PackObject {
+                name: overrides
+                    .and_then(|o| o.name.clone())
+                    .unwrap_or(object.name),
+                description: overrides
+                    .and_then(|o| o.description.clone())
+                    .or(object.description),
+                properties: object.properties,
+                mesh,
+            });
+        }
+        merged.materials.extend(scene.materials);
+    }
+    merged.objects.retain(|o| o.mesh.triangle_count() > 0);
+    merged
+}
+
+/// `mesh` with `transform`, then the unit scale, then `offset` applied to its
+/// positions (and the transform's normal matrix to its normals).
+fn bake(mut mesh: IndexedMesh, transform: Mat4, scale: f32, offset: Vec3) -> IndexedMesh {
+    let placed = Mat4::from_translation(offset) * Mat4::from_scale(Vec3::splat(scale)) * transform;
+    if placed == Mat4::IDENTITY {
+        return mesh;
+    }
+    for p in &mut mesh.positions {
+        *p = placed.transform_point3(*p);
+    }
+    if transform != Mat4::IDENTITY {
+        let normal_matrix = Mat3::from_mat4(transform).inverse().transpose();
+        for n in mesh.normals.iter_mut().flatten() {
+            let turned = normal_matrix * *n;
+            *n = turned.try_normalize().unwrap_or(*n);
+        }
+    }
+    mesh
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use meshwalk_mesh::{MaterialRange, Object};
+
+    fn triangle_scene(origin: DVec3, meters_per_unit: f64) -> Scene {
+        let mesh = IndexedMesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Z],
+            indices: vec![0, 1, 2],
+            material_ranges: vec![MaterialRange {
+                material: 0,
+                first_triangle: 0,
+                triangle_count: 1,
+            }],
+            ..IndexedMesh::default()
+        };
+        Scene {
+            objects: vec![Object {
+                name: "t".into(),
+                mesh,
+                transform: Mat4::from_translation(Vec3::new(0.0, 2.0, 0.0)),
+                ..Object::default()
+            }],
+            materials: vec![Material::named("m")],
+            origin,
+            meters_per_unit,
+            ..Scene::default()
+        }
+    }
+
+    #[test]
+    fn merging_bakes_transforms_units_and_origins_and_renumbers_materials() {
+        let first = triangle_scene(DVec3::new(100.0, 0.0, 0.0), 1.0);
+        let second = triangle_scene(DVec3::new(10_100.0, 0.0, 0.0), 0.01);
+        let merged = merge(vec![first, second], &SceneConfig::default());
+        assert_eq!(merged.source_origin_m, DVec3::new(100.0, 0.0, 0.0));
+        assert_eq!(
+            merged.objects[0].mesh.positions[1],
+            Vec3::new(1.0, 2.0, 0.0)
+        );
+        // 10 100 cm is 101 m, 1 m east of the first origin; the cm triangle is small.
+        assert_eq!(
+            merged.objects[1].mesh.positions[0],
+            Vec3::new(1.0, 0.02, 0.0)
+        );
+        assert_eq!(
+            merged.objects[1].mesh.positions[1],
+            Vec3::new(1.01, 0.02, 0.0)
+        );
+        assert_eq!(merged.objects[1].mesh.material_ranges[0].material, 1);
+        assert_eq!(merged.materials.len(), 2);
+    }
+}

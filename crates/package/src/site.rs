@@ -1,0 +1,223 @@
+//! Writing SITE so that a manifest, when there is one, always describes complete files:
+//! the old manifest goes before any file is replaced, every file is written to a
+//! temporary name and renamed into place, and the new manifest is renamed in last.
+//! Nothing the build did not write is deleted, except with `--clean`.
+
+use std::path::{Path, PathBuf};
+
+use sha2::{Digest, Sha256};
+
+use crate::manifest::{Manifest, MANIFEST_FILE};
+use crate::BuildError;
+
+/// SHA-256 of `bytes`, lowercase hex.
+pub(crate) fn sha256_hex(bytes: &[u8]) -> String {
+    hex(&Sha256::digest(bytes))
+}
+
+/// Lowercase hex of `bytes`.
+pub(crate) fn hex(bytes: &[u8]) -> String {
+    use std::fmt::Write;
+    bytes
+        .iter()
+        .fold(String::with_capacity(2 * bytes.len()), |mut s, b| {
+            let _ = write!(s, "{b:02x}");
+            s
+        })
+}
+
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> BuildError + '_ {
+    move |source| BuildError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// The manifest in `site`, if there is a readable one.
+pub(crate) fn read_manifest(site: &Path) -> Option<Manifest> {
+    let text = std::fs::read_to_string(site.join(MANIFEST_FILE)).ok()?;
+    Manifest::from_json(&text).ok()
+}
+
+/// Whether every file `manifest` lists is in `site` with its size and hash.
+pub(crate) fn intact(site: &Path, manifest: &Manifest) -> bool {
+    manifest.listed_files().all(|(path, bytes, sha256)| {
+        std::fs::read(site.join(path))
+            .is_ok_and(|b| b.len() as u64 == bytes && sha256_hex(&b) == sha256)
+    })
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder, so the path
+/// holds either its old content or all of the new.
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), BuildError> {
+    if let Some(parent) = path.parent() {
+        std::fs::create_dir_all(parent).map_err(io_error(parent))?;
+    }
+    let mut temporary = path.as_os_str().to_owned();
+    temporary.push(".meshwalk-tmp");
+    let temporary = PathBuf::from(temporary);
+    std::fs::write(&temporary, bytes).map_err(io_error(&temporary))?;
+    std::fs::rename(&temporary, path).map_err(|source| {
+        let _ = std::fs::remove_file(&temporary);
+        BuildError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    })
+}
+
+/// Refuses to empty `site` when it is, or contains, an input or the working directory.
+pub(crate) fn check_clean(site: &Path, inputs: &[PathBuf]) -> Result<(), BuildError> {
+    let Ok(site_real) = site.canonicalize() else {
+        return Ok(()); // Not there yet: nothing to clean.
+    };
+    let cwd = std::env::current_dir().ok();
+    for inside in inputs.iter().chain(cwd.as_ref()) {
+        if inside
+            .canonicalize()
+            .is_ok_and(|p| p.starts_with(&site_real))
+        {
+            return Err(BuildError::UnsafeClean {
+                site: site.to_path_buf(),
+                inside: inside.clone(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Removes everything inside `site` (not `site` itself).
+pub(crate) fn clean(site: &Path) -> Result<(), BuildError> {
+    let Ok(entries) = std::fs::read_dir(site) else {
+        return Ok(());
+    };
+    for entry in entries {
+        let path = entry.map_err(io_error(site))?.path();
+        let removed = if path.is_dir() && !path.is_symlink() {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+        removed.map_err(io_error(&path))?;
+    }
+    Ok(())
+}
+
+/// Removes the old manifest before any file it lists is replaced.
+pub(crate) fn retire_manifest(site: &Path) -> Result<(), BuildError> {
+    let path = site.join(MANIFEST_FILE);
+    match std::fs::remove_file(&path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io_error(&path)(e)),
+        _ => Ok(()),
+    }
+}
+
+/// Removes the files `old` listed that `new` does not, and the folders that leaves
+/// empty: they were written by an earlier build.
+pub(crate) fn remove_stale(site: &Path, old: &Manifest, new: &Manifest) -> Result<(), BuildError> {
+    let keep: std::collections::HashSet<&str> = new.listed_files().map(|(p, _, _)| p).collect();
+    for (path, _, _) in old.listed_files() {
+        if keep.contains(path) || !is_relative_inside(path) {
+            continue;
+        }
+        let full = site.join(path);
+        match std::fs::remove_file(&full) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io_error(&full)(e)),
+            _ => {}
+        }
+        let mut folder = full.parent();
+        while let Some(f) = folder.filter(|f| *f != site) {
+            if std::fs::remove_dir(f).is_err() {
+                break; // Not empty (or not ours to judge): leave it.
+            }
+            folder = f.parent();
+        }
+    }
+    Ok(())
+}
+
+/// Paths a manifest may name: relative, `/`-separated, no `..`.
+fn is_relative_inside(path: &str) -> bool {
+    !path.starts_with('/')
+        && !path.contains('\\')
+        && path.split('/').all(|c| !c.is_empty() && c != "..")
+}
+
+/// Copies the files of `viewer` into `site` (recursively, skipping any
+/// `manifest.json`, which is the package's); returns how many.
+pub(crate) fn copy_viewer(viewer: &Path, site: &Path) -> Result<usize, BuildError> {
+    let mut copied = 0;
+    let entries = std::fs::read_dir(viewer).map_err(io_error(viewer))?;
+    let mut paths: Vec<PathBuf> = entries.filter_map(Result::ok).map(|e| e.path()).collect();
+    paths.sort();
+    for path in paths {
+        let Some(name) = path.file_name() else {
+            continue;
+        };
+        let target = site.join(name);
+        if path.is_dir() {
+            copied += copy_viewer(&path, &target)?;
+        } else if name != MANIFEST_FILE {
+            let bytes = std::fs::read(&path).map_err(io_error(&path))?;
+            write_atomic(&target, &bytes)?;
+            copied += 1;
+        }
+    }
+    Ok(copied)
+}
+
+/// The page written when there is no built viewer: says so and lists the package.
+pub(crate) fn placeholder_index(manifest: &Manifest) -> String {
+    let escape = |s: &str| {
+        s.replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+            .replace('"', "&quot;")
+    };
+    let mut objects = String::new();
+    for object in &manifest.objects {
+        let triangles: Vec<String> = object
+            .levels
+            .iter()
+            .map(|l| l.triangles.to_string())
+            .collect();
+        objects.push_str(&format!(
+            "<li>{} — {} triangles</li>\n",
+            escape(&object.name),
+            triangles.join(" / ")
+        ));
+    }
+    format!(
+        "<!doctype html>\n<html lang=\"en\">\n<head><meta charset=\"utf-8\">\
+         <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\
+         <title>meshwalk: viewer not built</title></head>\n<body>\n\
+         <h1>The meshwalk viewer is not built</h1>\n\
+         <p>This site holds a scene package (<a href=\"{MANIFEST_FILE}\">{MANIFEST_FILE}</a>) \
+         but no viewer. Build it (<code>make demo</code> does) and run <code>meshwalk build</code> \
+         again, or pass <code>--viewer DIR</code>.</p>\n\
+         <p>{} objects, {} triangles at full detail, {} at the coarsest level.</p>\n<ul>\n{objects}</ul>\n\
+         </body>\n</html>\n",
+        manifest.totals.objects, manifest.totals.source_triangles, manifest.totals.coarse_triangles
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn manifest_paths_outside_the_site_are_never_touched() {
+        assert!(is_relative_inside("lod/l0/n3.glb"));
+        for bad in ["../x", "/etc/passwd", "lod/../../x", "a//b", "a\\b", ""] {
+            assert!(!is_relative_inside(bad), "{bad}");
+        }
+    }
+
+    #[test]
+    fn sha256_of_nothing_is_the_known_value() {
+        assert_eq!(
+            sha256_hex(b""),
+            "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855"
+        );
+    }
+}
