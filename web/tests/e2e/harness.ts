@@ -104,12 +104,13 @@ export interface Phone {
   close(): Promise<void>;
 }
 
-export async function launchPhone(options: { geolocation?: boolean } = {}): Promise<Phone> {
+export async function launchPhone(options: { geolocation?: boolean; benchmark?: boolean } = {}): Promise<Phone> {
   const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'meshwalk-chromium-'));
   const context = await chromium.launchPersistentContext(profile, {
     executablePath: CHROMIUM,
     headless: true,
-    args: CHROMIUM_ARGS,
+    // The benchmark measures frame time: frames are not held to the display's rate.
+    args: options.benchmark ? [...CHROMIUM_ARGS, '--disable-gpu-vsync', '--disable-frame-rate-limit'] : CHROMIUM_ARGS,
     viewport: { width: PHONE.width, height: PHONE.height },
     deviceScaleFactor: PHONE.deviceScaleFactor,
     hasTouch: true,

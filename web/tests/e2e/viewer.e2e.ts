@@ -157,6 +157,32 @@ describe('phone viewer', () => {
     await phone.page.evaluate(() => window.meshwalk!.configure({ culling: true }));
   });
 
+  it('the HUD shows the frame statistics and its switches turn culling and LOD off', async () => {
+    await phone.page.locator('#btn-hud').tap();
+    await expect.poll(() => phone.page.locator('#hud .numbers').textContent(), { timeout: 5000 }).toMatch(/fps[\s\S]*draw calls[\s\S]*triangles[\s\S]*objects[\s\S]*cull [\d.]+ ms +collision [\d.]+ ms/);
+    await phone.page.locator('#opt-culling').tap();
+    await phone.page.locator('#opt-lod').tap();
+    expect(await phone.page.evaluate(() => window.meshwalk!.settings)).toEqual({ culling: false, lod: false, hud: true });
+    await phone.page.locator('#opt-culling').tap();
+    await phone.page.locator('#opt-lod').tap();
+    await phone.page.locator('#btn-hud').tap();
+    expect(await phone.page.evaluate(() => window.meshwalk!.settings)).toEqual({ culling: true, lod: true, hud: false });
+  });
+
+  it('follows a turn to landscape without scrolling the page', async () => {
+    await phone.page.setViewportSize({ width: PHONE.height, height: PHONE.width });
+    await phone.page.waitForFunction(() => (document.getElementById('view') as HTMLCanvasElement).width === window.innerWidth);
+    const size = await phone.page.evaluate(() => {
+      const c = document.getElementById('view') as HTMLCanvasElement;
+      return { w: c.width, h: c.height, scrollY: window.scrollY, touchAction: getComputedStyle(c).touchAction };
+    });
+    expect(size).toEqual({ w: PHONE.height, h: PHONE.width, scrollY: 0, touchAction: 'none' });
+    await swipe(phone.cdp, [400, 300], [400, 150], 300);
+    expect(await phone.page.evaluate(() => window.scrollY)).toBe(0);
+    await phone.page.setViewportSize({ width: PHONE.width, height: PHONE.height });
+    await phone.page.waitForFunction(() => (document.getElementById('view') as HTMLCanvasElement).width === window.innerWidth);
+  });
+
   it('keeps working through a WebGL context loss', async () => {
     await phone.page.evaluate(() => {
       const gl = (document.getElementById('view') as HTMLCanvasElement).getContext('webgl2')!;
