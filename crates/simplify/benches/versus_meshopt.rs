@@ -3,15 +3,15 @@
 //!
 //! `cargo bench -p meshwalk-simplify --bench versus_meshopt`
 //!
-//! Errors are each library's own report (meshwalk: [`Simplified::error`]; meshoptimizer:
-//! its `result_error`), both relative to the mesh extent but not the same measure; the
-//! Hausdorff comparison waits for `meshwalk compare`.
+//! Quality is measured the same way for both: [`compare`] (symmetric Hausdorff and mean
+//! surface distance, % of the original's bbox diagonal, seeded) of each output against
+//! the original. The table is printed and written to `BENCHMARKS.md` with the machine.
 
 use std::path::Path;
 use std::time::{Duration, Instant};
 
 use meshwalk_mesh::IndexedMesh;
-use meshwalk_simplify::{simplify, Simplified, SimplifyOptions, Target};
+use meshwalk_simplify::{compare, simplify, CompareOptions, Simplified, SimplifyOptions, Target};
 
 const MODELS: [&str; 5] = ["stanford-bunny", "fandisk", "rocker-arm", "spot", "beetle"];
 const RATIOS: [f32; 3] = [0.5, 0.25, 0.1];
@@ -36,11 +36,36 @@ fn load(name: &str) -> Option<IndexedMesh> {
     Some(loaded.scene.objects.into_iter().next()?.mesh)
 }
 
+fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|info| {
+            info.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+    let date = std::process::Command::new("date")
+        .arg("-u")
+        .arg("+%Y-%m-%d %H:%M UTC")
+        .output()
+        .ok()
+        .and_then(|o| String::from_utf8(o.stdout).ok())
+        .map(|d| d.trim().to_string())
+        .unwrap_or_default();
+    format!("{cpu}, nproc {cores}, {date}")
+}
+
 fn main() {
-    println!(
-        "| model | target | meshwalk tris | meshwalk ms | meshwalk error | meshopt tris | meshopt ms | meshopt error | time ratio |"
+    let mut table = String::new();
+    table.push_str(
+        "| model | target | meshwalk tris | meshwalk ms | meshopt tris | meshopt ms | time ratio | meshwalk Hausdorff % | meshopt Hausdorff % | meshwalk mean % | meshopt mean % |\n",
     );
-    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|");
+    table.push_str("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    print!("{table}");
+    let compare_options = CompareOptions::default();
     for name in MODELS {
         let Some(mesh) = load(name) else { continue };
         let positions: Vec<[f32; 3]> = mesh.positions.iter().map(|p| p.to_array()).collect();
@@ -50,21 +75,16 @@ fn main() {
                 target: Target::Triangles(target),
                 ..SimplifyOptions::default()
             };
+            // Interleaved, so that both see the same machine load.
             let mut ours: Option<Simplified> = None;
-            let mut times = Vec::with_capacity(RUNS);
+            let mut their_indices = Vec::new();
+            let (mut our_times, mut their_times) =
+                (Vec::with_capacity(RUNS), Vec::with_capacity(RUNS));
             for _ in 0..RUNS {
                 let start = Instant::now();
                 let result = simplify(&mesh, &options).expect("valid mesh");
-                times.push(start.elapsed());
+                our_times.push(start.elapsed());
                 ours = Some(result);
-            }
-            let ours = ours.expect("ran");
-            let our_ms = median(times);
-
-            let mut their_error = 0.0f32;
-            let mut their_indices = Vec::new();
-            let mut times = Vec::with_capacity(RUNS);
-            for _ in 0..RUNS {
                 let start = Instant::now();
                 their_indices = meshopt::simplify_decoder(
                     &mesh.indices,
@@ -72,19 +92,47 @@ fn main() {
                     3 * target,
                     f32::MAX,
                     meshopt::SimplifyOptions::None,
-                    Some(&mut their_error),
+                    None,
                 );
-                times.push(start.elapsed());
+                their_times.push(start.elapsed());
             }
-            let their_ms = median(times);
-            println!(
-                "| {name} | {:.0} % | {} | {our_ms:.2} | {:.5} | {} | {their_ms:.2} | {their_error:.5} | {:.2} |",
+            let ours = ours.expect("ran");
+            let (our_ms, their_ms) = (median(our_times), median(their_times));
+            let theirs = IndexedMesh {
+                indices: their_indices,
+                material_ranges: Vec::new(),
+                ..mesh.clone()
+            };
+            let our_quality = compare(&mesh, &ours.mesh, &compare_options);
+            let their_quality = compare(&mesh, &theirs, &compare_options);
+            let row = format!(
+                "| {name} | {:.0} % | {} | {our_ms:.2} | {} | {their_ms:.2} | {:.2} | {:.4} | {:.4} | {:.4} | {:.4} |\n",
                 ratio * 100.0,
                 ours.triangles,
-                ours.error,
-                their_indices.len() / 3,
+                theirs.indices.len() / 3,
                 our_ms / their_ms,
+                our_quality.hausdorff * 100.0,
+                their_quality.hausdorff * 100.0,
+                our_quality.mean * 100.0,
+                their_quality.mean * 100.0,
             );
+            print!("{row}");
+            table.push_str(&row);
         }
+    }
+    let report = format!(
+        "# meshwalk-simplify vs meshoptimizer\n\n\
+         `cargo bench -p meshwalk-simplify --bench versus_meshopt` — single thread, simplification \
+         call only, median of {RUNS} interleaved runs each; meshoptimizer through the `meshopt` \
+         crate 0.6.2, positions only, no error limit. Hausdorff and mean: `compare` of each \
+         output against the original ({} area samples + every vertex, both directions, seeded), \
+         % of the original's bbox diagonal. Time ratio = meshwalk / meshopt (≤ 1 is faster).\n\n\
+         Machine: {}. (A shared machine; absolute times vary run to run, ratios less.)\n\n{table}",
+        compare_options.area_samples,
+        machine()
+    );
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/BENCHMARKS.md");
+    if let Err(e) = std::fs::write(path, report) {
+        eprintln!("could not write {path}: {e}");
     }
 }

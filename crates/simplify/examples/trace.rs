@@ -21,10 +21,32 @@ fn main() {
         .next()
         .expect("object")
         .mesh;
+    let env = |k: &str, d: f32| {
+        std::env::var(k)
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(d)
+    };
     let options = SimplifyOptions {
         target: Target::Ratio(ratio),
+        feature_weight: env("FW", meshwalk_simplify::DEFAULT_FEATURE_WEIGHT),
+        crease_angle_deg: env("CREASE", meshwalk_simplify::DEFAULT_CREASE_ANGLE_DEG),
         ..SimplifyOptions::default()
     };
+    if std::env::var_os("QUALITY").is_some() {
+        let result = simplify(&mesh, &options).expect("valid");
+        let q = meshwalk_simplify::compare(
+            &mesh,
+            &result.mesh,
+            &meshwalk_simplify::CompareOptions::default(),
+        );
+        println!(
+            "{name} {ratio}: hausdorff {:.4} % mean {:.4} %",
+            q.hausdorff * 100.0,
+            q.mean * 100.0
+        );
+        return;
+    }
     let runs: usize = std::env::var("RUNS")
         .ok()
         .and_then(|r| r.parse().ok())

@@ -129,7 +129,6 @@ pub(crate) struct Engine {
     max_cost_done: f64,
     max_key_done: f64,
     keep_seams: bool,
-    stats: [usize; 4],
 }
 
 impl Engine {
@@ -208,7 +207,6 @@ impl Engine {
             max_cost_done: 0.0,
             max_key_done: 0.0,
             keep_seams: settings.keep_seams,
-            stats: [0; 4],
             topo,
         }
     }
@@ -290,7 +288,6 @@ impl Engine {
     /// non-degenerate and seam-consistent. On success, returns the number of triangles
     /// the collapse removes, and `self.map` holds the attribute-copy mapping.
     fn valid(&mut self, w: u32, u: u32) -> Option<usize> {
-        self.stats[0] += 1;
         let s = self.next_stamp();
         self.map.clear();
         let ca = &self.topo.corner_attribute;
@@ -438,7 +435,6 @@ impl Engine {
         max_cost: f64,
         tries: usize,
     ) -> bool {
-        self.stats[2] += 1;
         self.alternatives.clear();
         let px = self.target[x as usize].position;
         for i in 0..self.fans.of(x).len() {
@@ -642,7 +638,6 @@ impl Engine {
                 }
                 let (x, y) = (p.from, p.to);
                 if self.locked[x as usize] || self.locked[y as usize] {
-                    self.stats[3] += 1;
                     continue;
                 }
                 let (key, raw) = self.cost(x, y);
@@ -668,16 +663,6 @@ impl Engine {
                 }
             }
             let done = start_triangles != self.live_triangles;
-            if std::env::var_os("MESHWALK_TRACE").is_some() {
-                eprintln!(
-                    "pass: proposals {} processed {} triangles {} -> {} relaxed {relaxed} limit {pass_limit:.3e} stats {:?}",
-                    self.proposals.len(),
-                    next,
-                    start_triangles,
-                    self.live_triangles,
-                    self.stats
-                );
-            }
             self.end_pass();
             if !done && !relaxed {
                 relaxed = true;
