@@ -5,7 +5,8 @@
 //! v = (D · Q) / det. The tests run on the undivided numerators, in the paper's order,
 //! so a rejected triangle costs no division: det = 0 (parallel), u ∉ [0, det],
 //! v < 0 or u + v > det, t outside the segment, and last |det| small relative to the
-//! lengths involved (nearly parallel: t would be rounding noise). Both faces are hit (walls are walls
+//! lengths involved (nearly parallel: t would be rounding noise) — evaluated together,
+//! without early exits (see [`moller_trumbore`]). Both faces are hit (walls are walls
 //! from either side).
 
 use glam::Vec3;
@@ -33,7 +34,12 @@ pub struct TriangleHit {
 }
 
 /// Möller–Trumbore for the points `origin + direction · t`, `t ∈ [0, t_max]`.
-#[inline]
+///
+/// Every quantity is computed and the tests are combined without early exits: in a
+/// collision cell most triangles are rejected, each by a different test, and the
+/// mispredicted branches of the classic early-exit form cost more than the few products
+/// they save. The accepted set is exactly the early-exit form's.
+#[inline(always)]
 #[must_use]
 pub fn moller_trumbore(
     origin: Vec3,
@@ -45,37 +51,34 @@ pub fn moller_trumbore(
     let e2 = triangle.c - triangle.a;
     let p = direction.cross(e2);
     let det = p.dot(e1);
-    if det == 0.0 {
-        return None;
-    }
-    // Flip so that det > 0; u, v and t keep their signs relative to det.
-    let (det, t_vec) = if det < 0.0 {
-        (-det, triangle.a - origin)
-    } else {
-        (det, origin - triangle.a)
-    };
-    let slack = EDGE_SLACK * det;
+    // Flip so that det > 0; u, v and t keep their signs relative to det. (a − o is
+    // exactly −(o − a), so this is the same as subtracting the other way round.)
+    let sign = 1.0f32.copysign(det);
+    let det_abs = det.abs();
+    let t_vec = (origin - triangle.a) * sign;
+    let slack = EDGE_SLACK * det_abs;
     let u = t_vec.dot(p);
-    if u < -slack || u > det + slack {
-        return None;
-    }
     let q = t_vec.cross(e1);
     let v = direction.dot(q);
-    if v < -slack || u + v > det + slack {
-        return None;
-    }
     let t = e2.dot(q);
-    if t < 0.0 || t > t_max * det {
+    let inside = (det_abs > 0.0)
+        & (u >= -slack)
+        & (u <= det_abs + slack)
+        & (v >= -slack)
+        & (u + v <= det_abs + slack)
+        & (t >= 0.0)
+        & (t <= t_max * det_abs);
+    if !inside {
         return None;
     }
     // The relative half of the |det| ≈ 0 test, last because it costs three more
     // products and the barycentric tests above already reject nearly every parallel
     // case (their interval [0, det] is tiny).
     let scale = direction.length_squared() * e1.length_squared() * e2.length_squared();
-    if det * det <= PARALLEL_SINE_SQ * scale {
+    if det_abs * det_abs <= PARALLEL_SINE_SQ * scale {
         return None;
     }
-    let inv = 1.0 / det;
+    let inv = 1.0 / det_abs;
     Some(TriangleHit {
         t: t * inv,
         u: u * inv,

@@ -4,7 +4,8 @@
 //! walker step; picking rays; index build time and memory; frustum culling of 1k / 10k
 //! / 100k objects by the octree against a structure-of-arrays loop.
 //!
-//! `cargo bench -p meshwalk-spatial --bench spatial` (add `-- quick` for fewer sizes).
+//! `cargo bench -p meshwalk-spatial --bench spatial` (add `-- quick` for 1k/10k/100k
+//! only, `-- 1m` or `-- 10m` for one large city; `-- collision` skips culling).
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -41,6 +42,25 @@ fn mean_ns<T>(items: &[T], budget: Duration, mut f: impl FnMut(&T)) -> f64 {
         calls += items.len() as u64;
     }
     start.elapsed().as_nanos() as f64 / calls as f64
+}
+
+/// ns per call of `f`, the median over batches of 64 consecutive items, the whole of
+/// `items` repeated for at least `budget`: robust against the load spikes of a shared
+/// machine, where a plain mean is not.
+fn batch_median_ns<T>(items: &[T], budget: Duration, mut f: impl FnMut(&T)) -> f64 {
+    let start = Instant::now();
+    let mut per_call = Vec::new();
+    while start.elapsed() < budget || per_call.is_empty() {
+        for chunk in items.chunks(64) {
+            let t = Instant::now();
+            for item in chunk {
+                f(item);
+            }
+            per_call.push(t.elapsed().as_nanos() as f64 / chunk.len() as f64);
+        }
+    }
+    per_call.sort_by(f64::total_cmp);
+    per_call[per_call.len() / 2]
 }
 
 /// Median ns of single calls.
@@ -83,10 +103,47 @@ fn to_parry(v: Vec3) -> parry3d::math::Vector {
     parry3d::math::Vector::new(v.x, v.y, v.z)
 }
 
+/// The first hit of `s` by Möller–Trumbore in f64 on every triangle of the city,
+/// without slack: the reference that settles a disagreement.
+fn f64_first_hit(city: &City, s: &Segment) -> Option<f64> {
+    let v = |p: Vec3| [p.x as f64, p.y as f64, p.z as f64];
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let (o, d) = (v(s.start), sub(v(s.end), v(s.start)));
+    let mut best: Option<f64> = None;
+    for obj in &city.objects {
+        for t in obj.indices.chunks_exact(3) {
+            let [a, b, c] = [0, 1, 2].map(|k| v(obj.positions[t[k] as usize]));
+            let (e1, e2) = (sub(b, a), sub(c, a));
+            let p = cross(d, e2);
+            let det = dot(p, e1);
+            if det == 0.0 {
+                continue;
+            }
+            let tv = sub(o, a);
+            let u = dot(tv, p) / det;
+            let q = cross(tv, e1);
+            let w = dot(d, q) / det;
+            let tt = dot(e2, q) / det;
+            if u >= 0.0 && w >= 0.0 && u + w <= 1.0 && (0.0..=1.0).contains(&tt) {
+                best = Some(best.map_or(tt, |x: f64| x.min(tt)));
+            }
+        }
+    }
+    best
+}
+
 fn collision_table(sizes: &[usize]) {
     println!("## One collision check, generated city (ns/query; ratios vs meshwalk)\n");
-    println!("| triangles | brute force | meshwalk segment | parry3d cast_local_ray | parry/meshwalk | walker step median | pick median (meshwalk / parry3d) | build meshwalk / parry3d | index MB (mesh MB) | cells, refs |");
-    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("| triangles | brute force | meshwalk segment | parry3d cast_local_ray | brute/meshwalk | parry/meshwalk | walker step median | pick median meshwalk / parry3d | build ms meshwalk / parry3d | build s per M tri | index / mesh MB | index/mesh | index B/tri | cells, refs |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for &target in sizes {
         let city = City::generate(target, 1);
         let tris = city.triangle_count();
@@ -116,25 +173,36 @@ fn collision_table(sizes: &[usize]) {
         let mut rng = Rng(0x1234_5678_9abc_def1 ^ target as u64);
         let segments = wall_segments(&city, 20_000, &mut rng);
         let budget = Duration::from_millis(300);
-        let ours = mean_ns(&segments, budget, |s| {
+        let ours = batch_median_ns(&segments, budget, |s| {
             black_box(index.segment_first_hit(black_box(s)));
         });
         let rays: Vec<parry3d::query::Ray> = segments
             .iter()
             .map(|s| parry3d::query::Ray::new(to_parry(s.start), to_parry(s.delta())))
             .collect();
-        let parry = mean_ns(&rays, budget, |r| {
+        let parry = batch_median_ns(&rays, budget, |r| {
             black_box(parry_mesh.cast_local_ray(black_box(r), 1.0, true));
         });
-        // Same answers (hit or not, and where) on every segment.
-        let mut disagree = 0;
+        // Same answers (hit or not, and where) on every segment; where meshwalk and
+        // parry3d differ, an f64 brute force says which is right.
+        let (mut disagree, mut ours_wrong) = (0, 0);
+        let same = |a: Option<f32>, b: Option<f32>| match (a, b) {
+            (Some(x), Some(y)) => (x - y).abs() < 1e-3,
+            (None, None) => true,
+            _ => false,
+        };
         for (s, r) in segments.iter().zip(&rays) {
             let a = index.segment_first_hit(s).map(|h| h.distance / s.length());
             let b = parry_mesh.cast_local_ray(r, 1.0, true);
-            match (a, b) {
-                (Some(x), Some(y)) if (x - y).abs() < 1e-3 => {}
-                (None, None) => {}
-                _ => disagree += 1,
+            if !same(a, b) {
+                disagree += 1;
+                let exact = f64_first_hit(&city, s).map(|t| t as f32);
+                if !same(a, exact) {
+                    ours_wrong += 1;
+                    eprintln!(
+                        "meshwalk differs from f64 on {s:?}: {a:?} vs {exact:?} (parry3d {b:?})"
+                    );
+                }
             }
         }
         let brute_n = (2_000_000 / tris).clamp(3, 2000);
@@ -170,11 +238,19 @@ fn collision_table(sizes: &[usize]) {
         });
         let (cells, refs) = index.cell_stats();
         println!(
-            "| {tris} | {brute:.0} | {ours:.0} | {parry:.0} | {:.2} | {step:.0} | {pick:.0} / {parry_pick:.0} | {build_ms:.1} / {parry_build_ms:.1} ms | {:.1} ({:.1}) | {cells}, {refs} |{}",
+            "| {tris} | {brute:.0} | {ours:.0} | {parry:.0} | {:.0} | {:.2} | {step:.0} | {pick:.0} / {parry_pick:.0} | {build_ms:.1} / {parry_build_ms:.1} | {:.3} | {:.1} / {:.1} | {:.2} | {:.1} | {cells}, {refs} |{}",
+            brute / ours,
             parry / ours,
+            build_ms / 1e3 / (tris as f64 / 1e6),
             index.memory_bytes() as f64 / 1e6,
             mesh_bytes as f64 / 1e6,
-            if disagree > 0 { format!(" {disagree} answers differ from parry3d") } else { String::new() },
+            index.memory_bytes() as f64 / mesh_bytes as f64,
+            index.memory_bytes() as f64 / tris as f64,
+            if disagree > 0 {
+                format!(" {disagree} answers differ from parry3d ({ours_wrong} where meshwalk differs from an f64 brute force)")
+            } else {
+                String::new()
+            },
         );
     }
     println!();
@@ -287,12 +363,18 @@ fn culling_table() {
 }
 
 fn main() {
-    let quick = std::env::args().any(|a| a == "quick");
-    let sizes: &[usize] = if quick {
+    let arg = |name: &str| std::env::args().any(|a| a == name);
+    let sizes: &[usize] = if arg("quick") {
         &[1_000, 10_000, 100_000]
+    } else if arg("1m") {
+        &[1_000_000]
+    } else if arg("10m") {
+        &[10_000_000]
     } else {
         &[1_000, 2_000, 5_000, 10_000, 20_000, 100_000, 1_000_000]
     };
     collision_table(sizes);
-    culling_table();
+    if !arg("collision") {
+        culling_table();
+    }
 }

@@ -10,7 +10,10 @@ use meshwalk_geom::{Aabb, Vec3};
 pub(crate) const MAX_LEAF: usize = 8;
 /// Traversal stack size; the build stays far below it and the loader checks it.
 pub(crate) const MAX_BVH_DEPTH: usize = 60;
-const BINS: usize = 12;
+const BINS: usize = 16;
+/// Cost of visiting a node, in triangle tests, for the surface-area heuristic; above 1
+/// it makes leaves of a few triangles, which keeps the node array small.
+const TRAVERSAL_COST: f32 = 1.5;
 
 /// One node: `count > 0` is a leaf over triangles `first .. first + count`; `count == 0`
 /// an interior node with children `first` and `first + 1`.
@@ -21,40 +24,74 @@ pub(crate) struct BvhNode {
     pub count: u32,
 }
 
-/// Builds over the boxes and centroids of `n` triangles; returns the nodes and the
-/// triangle order the leaves refer to.
-pub(crate) fn build(boxes: &[Aabb], centroids: &[Vec3]) -> (Vec<BvhNode>, Vec<u32>) {
+#[derive(Clone, Copy)]
+struct Prim {
+    bounds: Aabb,
+    id: u32,
+}
+
+impl Prim {
+    #[inline]
+    fn centre(&self, axis: usize) -> f32 {
+        0.5 * (self.bounds.min[axis] + self.bounds.max[axis])
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Bin {
+    count: u32,
+    bounds: Aabb,
+    centres: Aabb,
+}
+
+const EMPTY_BIN: Bin = Bin {
+    count: 0,
+    bounds: Aabb::EMPTY,
+    centres: Aabb::EMPTY,
+};
+
+/// Builds over the boxes of `n` triangles; returns the nodes and the triangle order the
+/// leaves refer to. Binned SAH on a primitive array partitioned in place (sequential
+/// passes, no index chasing), each node's bounds carried down from its parent's bins.
+pub(crate) fn build(boxes: &[Aabb]) -> (Vec<BvhNode>, Vec<u32>) {
     let n = boxes.len();
-    let mut order: Vec<u32> = (0..n as u32).collect();
-    let mut nodes = Vec::with_capacity((2 * n / 3).max(1));
+    let mut nodes = Vec::with_capacity((n / 2).max(1));
     nodes.push(BvhNode {
         bounds: Aabb::EMPTY,
         first: 0,
         count: 0,
     });
     if n == 0 {
-        return (nodes, order);
+        return (nodes, Vec::new());
     }
-    let mut stack = vec![(0usize, 0usize, n)];
-    let mut bins = [(0u32, Aabb::EMPTY); BINS];
-    while let Some((index, start, end)) = stack.pop() {
-        let mut bounds = Aabb::EMPTY;
-        let mut centre_bounds = Aabb::EMPTY;
-        for &t in &order[start..end] {
-            bounds = bounds.union(&boxes[t as usize]);
-            centre_bounds.grow(centroids[t as usize]);
-        }
+    let mut prims: Vec<Prim> = boxes
+        .iter()
+        .enumerate()
+        .map(|(i, &bounds)| Prim {
+            bounds,
+            id: i as u32,
+        })
+        .collect();
+    let mut bounds = Aabb::EMPTY;
+    let mut centres = Aabb::EMPTY;
+    for p in &prims {
+        bounds = bounds.union(&p.bounds);
+        centres.grow(p.bounds.center());
+    }
+    let mut stack = vec![(0usize, 0usize, n, bounds, centres, 1usize)];
+    let mut bins = [EMPTY_BIN; BINS];
+    while let Some((index, start, end, bounds, centres, depth)) = stack.pop() {
         let count = end - start;
         nodes[index].bounds = bounds;
-        let make_leaf = |nodes: &mut Vec<BvhNode>| {
+        let leaf = |nodes: &mut Vec<BvhNode>| {
             nodes[index].first = start as u32;
             nodes[index].count = count as u32;
         };
-        if count <= 2 {
-            make_leaf(&mut nodes);
+        if count <= 1 {
+            leaf(&mut nodes);
             continue;
         }
-        let extent = centre_bounds.max - centre_bounds.min;
+        let extent = centres.max - centres.min;
         let axis = if extent.x >= extent.y && extent.x >= extent.z {
             0
         } else if extent.y >= extent.z {
@@ -62,73 +99,89 @@ pub(crate) fn build(boxes: &[Aabb], centroids: &[Vec3]) -> (Vec<BvhNode>, Vec<u3
         } else {
             2
         };
-        let lo = centre_bounds.min[axis];
+        let lo = centres.min[axis];
         let width = extent[axis];
-        let mut mid = start;
-        if width > 0.0 {
-            let scale = BINS as f32 / width;
-            let bin_of = |c: Vec3| (((c[axis] - lo) * scale) as usize).min(BINS - 1);
-            bins.fill((0, Aabb::EMPTY));
-            for &t in &order[start..end] {
-                let b = &mut bins[bin_of(centroids[t as usize])];
-                b.0 += 1;
-                b.1 = b.1.union(&boxes[t as usize]);
+        let slice = &mut prims[start..end];
+        let (mid, left, right) = if width > 0.0 {
+            let scale = BINS as f32 * (1.0 - 1e-6) / width;
+            let bin_of = |p: &Prim| (((p.centre(axis) - lo) * scale) as usize).min(BINS - 1);
+            bins.fill(EMPTY_BIN);
+            for p in slice.iter() {
+                let b = &mut bins[bin_of(p)];
+                b.count += 1;
+                b.bounds = b.bounds.union(&p.bounds);
+                b.centres.grow(p.bounds.center());
             }
-            // Surface-area heuristic over the BINS − 1 split planes.
             let mut right_area = [0.0f32; BINS];
+            let mut acc = Aabb::EMPTY;
+            let mut acc_count = 0u32;
             let mut right_count = [0u32; BINS];
-            let (mut acc_box, mut acc_count) = (Aabb::EMPTY, 0);
             for i in (1..BINS).rev() {
-                acc_box = acc_box.union(&bins[i].1);
-                acc_count += bins[i].0;
-                right_area[i] = half_area(&acc_box);
+                acc = acc.union(&bins[i].bounds);
+                acc_count += bins[i].count;
+                right_area[i] = half_area(&acc);
                 right_count[i] = acc_count;
             }
-            let (mut acc_box, mut acc_count) = (Aabb::EMPTY, 0);
+            let mut acc = Aabb::EMPTY;
+            let mut acc_count = 0u32;
             let mut best = (f32::INFINITY, 0usize);
             for i in 1..BINS {
-                acc_box = acc_box.union(&bins[i - 1].1);
-                acc_count += bins[i - 1].0;
+                acc = acc.union(&bins[i - 1].bounds);
+                acc_count += bins[i - 1].count;
                 if acc_count == 0 || right_count[i] == 0 {
                     continue;
                 }
                 let cost =
-                    half_area(&acc_box) * acc_count as f32 + right_area[i] * right_count[i] as f32;
+                    half_area(&acc) * acc_count as f32 + right_area[i] * right_count[i] as f32;
                 if cost < best.0 {
                     best = (cost, i);
                 }
             }
-            // Leaf cost: one box test saved per triangle against 1 traversal step.
-            let leaf_cost = half_area(&bounds) * (count as f32 - 1.0);
-            if best.1 == 0 || (best.0 >= leaf_cost && count <= MAX_LEAF) {
-                if count <= MAX_LEAF {
-                    make_leaf(&mut nodes);
-                    continue;
-                }
+            let area = half_area(&bounds).max(f32::MIN_POSITIVE);
+            let split_cost = TRAVERSAL_COST + best.0 / area;
+            let can_split = best.1 != 0;
+            if count <= MAX_LEAF && (!can_split || count as f32 <= split_cost) {
+                leaf(&mut nodes);
+                continue;
+            }
+            if !can_split || depth > MAX_BVH_DEPTH - 20 {
+                // Halving keeps the depth logarithmic whatever the SAH would do.
+                (count / 2, None, None)
             } else {
                 let split = best.1;
-                let slice = &mut order[start..end];
                 let mut i = 0;
                 let mut j = slice.len();
                 while i < j {
-                    if bin_of(centroids[slice[i] as usize]) < split {
+                    if bin_of(&slice[i]) < split {
                         i += 1;
                     } else {
                         j -= 1;
                         slice.swap(i, j);
                     }
                 }
-                mid = start + i;
+                let sum = |bins: &[Bin]| {
+                    bins.iter().fold((Aabb::EMPTY, Aabb::EMPTY), |(b, c), bin| {
+                        (b.union(&bin.bounds), c.union(&bin.centres))
+                    })
+                };
+                (i, Some(sum(&bins[..split])), Some(sum(&bins[split..])))
             }
         } else if count <= MAX_LEAF {
-            make_leaf(&mut nodes);
+            leaf(&mut nodes);
             continue;
-        }
-        if mid == start || mid == end {
-            // Coincident centroids or a failed split: halve by position in the list.
-            mid = start + count / 2;
-        }
-        let left = nodes.len();
+        } else {
+            // Coincident centres: halve by position in the list.
+            (count / 2, None, None)
+        };
+        let measure = |s: &[Prim]| {
+            s.iter().fold((Aabb::EMPTY, Aabb::EMPTY), |(b, mut c), p| {
+                c.grow(p.bounds.center());
+                (b.union(&p.bounds), c)
+            })
+        };
+        let left = left.unwrap_or_else(|| measure(&prims[start..start + mid]));
+        let right = right.unwrap_or_else(|| measure(&prims[start + mid..end]));
+        let l = nodes.len();
         nodes.push(BvhNode {
             bounds: Aabb::EMPTY,
             first: 0,
@@ -139,12 +192,12 @@ pub(crate) fn build(boxes: &[Aabb], centroids: &[Vec3]) -> (Vec<BvhNode>, Vec<u3
             first: 0,
             count: 0,
         });
-        nodes[index].first = left as u32;
+        nodes[index].first = l as u32;
         nodes[index].count = 0;
-        stack.push((left + 1, mid, end));
-        stack.push((left, start, mid));
+        stack.push((l + 1, start + mid, end, right.0, right.1, depth + 1));
+        stack.push((l, start, start + mid, left.0, left.1, depth + 1));
     }
-    (nodes, order)
+    (nodes, prims.iter().map(|p| p.id).collect())
 }
 
 fn half_area(b: &Aabb) -> f32 {

@@ -108,8 +108,10 @@ pub struct Hit {
 pub struct CollisionIndex {
     pub(crate) bounds: Aabb,
     pub(crate) height_limit: f32,
-    /// Triangles in BVH leaf order.
-    pub(crate) tris: Vec<[Vec3; 3]>,
+    /// Vertex positions, numbered in order of first use by `tris`.
+    pub(crate) positions: Vec<Vec3>,
+    /// Triangles in BVH leaf order, as indices into `positions`.
+    pub(crate) tris: Vec<[u32; 3]>,
     /// Global input index (objects concatenated) of each triangle.
     pub(crate) tri_ids: Vec<u32>,
     /// Object `i` owns global triangles `object_starts[i] .. object_starts[i + 1]`.
@@ -138,10 +140,16 @@ impl CollisionIndex {
                 return Err(BuildError::BadOptions("cell size must be positive"));
             }
         }
-        let mut tris = Vec::new();
+        let total_vertices: usize = objects.iter().map(|m| m.positions.len()).sum();
+        u32::try_from(total_vertices).map_err(|_| BuildError::TooManyTriangles)?;
+        // Global vertex indices (objects' positions concatenated) per kept triangle.
+        let mut input_tris: Vec<[u32; 3]> = Vec::new();
+        let mut boxes: Vec<Aabb> = Vec::new();
         let mut tri_ids = Vec::new();
         let mut object_starts = Vec::with_capacity(objects.len() + 1);
         let mut global = 0usize;
+        let mut vertex_base = 0u32;
+        let mut all_positions: Vec<Vec3> = Vec::with_capacity(total_vertices);
         for (object, mesh) in objects.iter().enumerate() {
             object_starts.push(u32::try_from(global).map_err(|_| BuildError::TooManyTriangles)?);
             if mesh.indices.len() % 3 != 0 {
@@ -150,6 +158,7 @@ impl CollisionIndex {
                     count: mesh.indices.len(),
                 });
             }
+            all_positions.extend_from_slice(mesh.positions);
             for t in mesh.indices.chunks_exact(3) {
                 let mut v = [Vec3::ZERO; 3];
                 for k in 0..3 {
@@ -166,19 +175,19 @@ impl CollisionIndex {
                     }
                 }
                 if Triangle::new(v[0], v[1], v[2]).scaled_normal() != Vec3::ZERO {
-                    tris.push(v);
+                    input_tris.push([t[0], t[1], t[2]].map(|i| i + vertex_base));
+                    boxes.push(Aabb::new(
+                        v[0].min(v[1]).min(v[2]),
+                        v[0].max(v[1]).max(v[2]),
+                    ));
                     tri_ids.push(u32::try_from(global).map_err(|_| BuildError::TooManyTriangles)?);
                 }
                 global += 1;
             }
+            vertex_base += mesh.positions.len() as u32;
         }
         object_starts.push(u32::try_from(global).map_err(|_| BuildError::TooManyTriangles)?);
 
-        let boxes: Vec<Aabb> = tris
-            .iter()
-            .map(|t| Triangle::new(t[0], t[1], t[2]).aabb())
-            .collect();
-        let centroids: Vec<Vec3> = boxes.iter().map(Aabb::center).collect();
         let bounds = boxes.iter().fold(Aabb::EMPTY, |acc, b| acc.union(b));
         let bounds = if bounds.is_empty() {
             Aabb::new(Vec3::ZERO, Vec3::ZERO)
@@ -186,20 +195,39 @@ impl CollisionIndex {
             let m = Vec3::splat(BOUNDS_MARGIN * bounds.diagonal() + 1e-3);
             Aabb::new(bounds.min - m, bounds.max + m)
         };
-        let (mut bvh, order) = bvh::build(&boxes, &centroids);
-        if tris.is_empty() {
+        let (mut bvh, order) = bvh::build(&boxes);
+        if input_tris.is_empty() {
             bvh[0].bounds = bounds;
         }
-        drop((boxes, centroids));
-        let tris: Vec<[Vec3; 3]> = order.iter().map(|&i| tris[i as usize]).collect();
+        drop(boxes);
+        // Triangles in leaf order; vertices renumbered by first use, so that the
+        // triangles of a leaf or a cell and their corners sit together in memory.
+        let mut renumber = vec![u32::MAX; all_positions.len()];
+        let mut positions = Vec::new();
+        let tris: Vec<[u32; 3]> = order
+            .iter()
+            .map(|&i| {
+                input_tris[i as usize].map(|v| {
+                    let r = &mut renumber[v as usize];
+                    if *r == u32::MAX {
+                        *r = positions.len() as u32;
+                        positions.push(all_positions[v as usize]);
+                    }
+                    *r
+                })
+            })
+            .collect();
+        drop((renumber, all_positions, input_tris));
         let tri_ids: Vec<u32> = order.iter().map(|&i| tri_ids[i as usize]).collect();
+        let corners = |i: usize| tris[i].map(|v| positions[v as usize]);
         let cell = options
             .cell_size_m
-            .unwrap_or_else(|| auto_cell_size(&tris, &bounds));
-        let grid = Grid::build(&tris, &bounds, cell, height_limit);
+            .unwrap_or_else(|| auto_cell_size(tris.len(), &corners, &bounds));
+        let grid = Grid::build(tris.len(), corners, &bounds, cell, height_limit);
         Ok(CollisionIndex {
             bounds,
             height_limit,
+            positions,
             tris,
             tri_ids,
             object_starts,
@@ -235,19 +263,19 @@ impl CollisionIndex {
     /// Number of collision cells and of (cell, triangle) references.
     #[must_use]
     pub fn cell_stats(&self) -> (usize, usize) {
-        (self.grid.cell_starts.len() - 1, self.grid.refs.len())
+        (self.grid.cell_count(), self.grid.refs.len())
     }
 
     /// Bytes held by the index's arrays.
     #[must_use]
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
-        self.tris.len() * size_of::<[Vec3; 3]>()
+        self.positions.len() * size_of::<Vec3>()
+            + self.tris.len() * size_of::<[u32; 3]>()
             + self.tri_ids.len() * 4
             + self.object_starts.len() * 4
             + self.bvh.len() * size_of::<BvhNode>()
-            + self.grid.columns.len() * size_of::<crate::grid::Column>()
-            + self.grid.cell_starts.len() * 4
+            + self.grid.table.len() * 4
             + self.grid.refs.len() * 4
     }
 
@@ -276,11 +304,8 @@ impl CollisionIndex {
         let mut best = (f32::INFINITY, u32::MAX);
         let walk = self.grid.walk(origin, delta, t0, t1, |cell| {
             for &i in cell {
-                let v = &self.tris[i as usize];
                 let t_max = best.0.min(1.0);
-                if let Some(h) =
-                    moller_trumbore(origin, delta, &Triangle::new(v[0], v[1], v[2]), t_max)
-                {
+                if let Some(h) = moller_trumbore(origin, delta, &self.tri(i), t_max) {
                     if h.t < best.0 || (h.t == best.0 && i < best.1) {
                         best = (h.t, i);
                         if any {
@@ -317,10 +342,7 @@ impl CollisionIndex {
             let n = &self.bvh[node];
             if n.count > 0 {
                 for i in n.first..n.first + n.count {
-                    let v = &self.tris[i as usize];
-                    if let Some(h) =
-                        moller_trumbore(origin, direction, &Triangle::new(v[0], v[1], v[2]), best.0)
-                    {
+                    if let Some(h) = moller_trumbore(origin, direction, &self.tri(i), best.0) {
                         if h.t < best.0 || best.1 == u32::MAX || (h.t == best.0 && i < best.1) {
                             best = (h.t, i);
                             if any {
@@ -372,10 +394,8 @@ impl CollisionIndex {
     #[must_use]
     pub fn brute_force_first_hit(&self, origin: Vec3, direction: Vec3, t_max: f32) -> Option<Hit> {
         let mut best = (t_max, u32::MAX);
-        for (i, v) in self.tris.iter().enumerate() {
-            if let Some(h) =
-                moller_trumbore(origin, direction, &Triangle::new(v[0], v[1], v[2]), best.0)
-            {
+        for i in 0..self.tris.len() {
+            if let Some(h) = moller_trumbore(origin, direction, &self.tri(i as u32), best.0) {
                 if h.t < best.0 || best.1 == u32::MAX {
                     best = (h.t, i as u32);
                 }
@@ -385,20 +405,20 @@ impl CollisionIndex {
     }
 
     /// Object, triangle and corners of indexed triangle `i`.
-    pub(crate) fn resolve(&self, i: u32) -> (u32, u32, [Vec3; 3]) {
+    pub(crate) fn resolve(&self, i: u32) -> (u32, u32, Triangle) {
         let global = self.tri_ids[i as usize];
         let object = self.object_starts.partition_point(|&s| s <= global) - 1;
         (
             object as u32,
             global - self.object_starts[object],
-            self.tris[i as usize],
+            self.tri(i),
         )
     }
 
     pub(crate) fn hit(&self, origin: Vec3, direction: Vec3, t: f32, i: u32) -> Hit {
-        let (object, triangle, v) = self.resolve(i);
+        let (object, triangle, tri) = self.resolve(i);
         let point = origin + direction * t;
-        let mut normal = Triangle::new(v[0], v[1], v[2]).normal().unwrap_or(Vec3::Y);
+        let mut normal = tri.normal().unwrap_or(Vec3::Y);
         if normal.dot(direction) > 0.0 {
             normal = -normal;
         }
@@ -419,9 +439,11 @@ impl CollisionIndex {
     }
 
     /// Indexed triangle `i`.
+    #[inline]
     pub(crate) fn tri(&self, i: u32) -> Triangle {
-        let v = &self.tris[i as usize];
-        Triangle::new(v[0], v[1], v[2])
+        let [a, b, c] = self.tris[i as usize];
+        let p = &self.positions;
+        Triangle::new(p[a as usize], p[b as usize], p[c as usize])
     }
 }
 
@@ -438,21 +460,23 @@ fn clip(b: &Aabb, origin: Vec3, delta: Vec3) -> Option<(f32, f32)> {
 /// 1.5 × the median of √(2 · area) over a sample of triangles (the side of the quad a
 /// triangle is half of), so a cell holds a few triangles of a wall; grown when the grid would have more columns than four per
 /// triangle (a sparse scene of small parts).
-fn auto_cell_size(tris: &[[Vec3; 3]], bounds: &Aabb) -> f32 {
-    if tris.is_empty() {
+fn auto_cell_size(count: usize, corners: &impl Fn(usize) -> [Vec3; 3], bounds: &Aabb) -> f32 {
+    if count == 0 {
         return 1.0;
     }
-    let stride = (tris.len() / 4096).max(1);
-    let mut extents: Vec<f32> = tris
-        .iter()
+    let stride = (count / 4096).max(1);
+    let mut extents: Vec<f32> = (0..count)
         .step_by(stride)
-        .map(|t| (2.0 * Triangle::new(t[0], t[1], t[2]).area()).sqrt())
+        .map(|i| {
+            let t = corners(i);
+            (2.0 * Triangle::new(t[0], t[1], t[2]).area()).sqrt()
+        })
         .collect();
     let mid = extents.len() / 2;
     let median = *extents.select_nth_unstable_by(mid, f32::total_cmp).1;
     let mut cell = (1.5 * median).max(0.05);
     let size = bounds.size();
-    let max_columns = (4 * tris.len()).max(4096) as f32;
+    let max_columns = (4 * count).max(4096) as f32;
     let columns = (size.x / cell + 1.0) * (size.z / cell + 1.0);
     if columns > max_columns {
         cell *= (columns / max_columns).sqrt();

@@ -4,29 +4,32 @@ use meshwalk_geom::Vec3;
 
 use crate::blob::{BlobError, Reader, Writer};
 use crate::bvh::{checked_depth, BvhNode};
-use crate::grid::{Column, Grid};
+use crate::grid::{Column, Grid, MAX_COLUMN_LAYERS, MAX_LAYERS};
 use crate::CollisionIndex;
 
 const MAGIC: &[u8; 4] = b"MWCI";
-const VERSION: u32 = 1;
-/// Most layers a grid may have: a kilometre at 1 mm cells is far below it, and it caps
-/// the cells a corrupt blob could make one query walk.
-const MAX_LAYERS: u32 = 1 << 20;
+/// 2: shared vertices and indexed triangles; one fixed-size record per grid column.
+const VERSION: u32 = 2;
 
 impl CollisionIndex {
-    /// The blob: `"MWCI"`, version, bounds, H_r; triangles (9 × f32) and their input
-    /// ids; object starts; BVH nodes (bounds, first, count); the grid (origin, cell,
-    /// nx, nz, ny, columns, cell starts, triangle references). All little-endian, u32
+    /// The blob: `"MWCI"`, version 2, bounds, H_r; vertex positions (3 × f32);
+    /// triangles (3 × u32 vertex indices) and their input ids; object starts; BVH nodes
+    /// (bounds, first, count); the grid (origin, cell, nx, nz, ny, stride, `nx · nz ·
+    /// stride` column-record words, triangle references). All little-endian, u32
     /// counts before each array.
     #[must_use]
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut w = Writer::header(MAGIC, VERSION);
         w.aabb(&self.bounds);
         w.f32(self.height_limit);
+        w.u32(self.positions.len() as u32);
+        for &p in &self.positions {
+            w.vec3(p);
+        }
         w.u32(self.tris.len() as u32);
         for t in &self.tris {
-            for v in t {
-                w.vec3(*v);
+            for &v in t {
+                w.u32(v);
             }
         }
         for &id in &self.tri_ids {
@@ -48,15 +51,9 @@ impl CollisionIndex {
         w.u32(g.nx);
         w.u32(g.nz);
         w.u32(g.ny);
-        for c in &g.columns {
-            w.u32(c.first_cell);
-            w.u32(c.base_layer);
-            w.u32(c.layers);
-            w.u32(c.complete as u32);
-        }
-        w.u32(g.cell_starts.len() as u32);
-        for &s in &g.cell_starts {
-            w.u32(s);
+        w.u32(g.stride);
+        for &word in &g.table {
+            w.u32(word);
         }
         w.u32(g.refs.len() as u32);
         for &r in &g.refs {
@@ -75,11 +72,21 @@ impl CollisionIndex {
         if height_limit <= 0.0 {
             return corrupt("height limit not positive");
         }
+        let nv = r.u32()? as usize;
+        r.expect_records(nv, 12)?;
+        let mut positions = Vec::with_capacity(nv);
+        for _ in 0..nv {
+            positions.push(r.vec3()?);
+        }
         let n = r.u32()? as usize;
-        r.expect_records(n, 40)?;
+        r.expect_records(n, 16)?;
         let mut tris = Vec::with_capacity(n);
         for _ in 0..n {
-            tris.push([r.vec3()?, r.vec3()?, r.vec3()?]);
+            let t = [r.u32()?, r.u32()?, r.u32()?];
+            if t.iter().any(|&v| v as usize >= nv) {
+                return corrupt("triangle vertex out of range");
+            }
+            tris.push(t);
         }
         let mut tri_ids = Vec::with_capacity(n);
         for _ in 0..n {
@@ -118,9 +125,12 @@ impl CollisionIndex {
         }
         let origin: Vec3 = r.vec3()?;
         let cell = r.f32()?;
-        let (nx, nz, ny) = (r.u32()?, r.u32()?, r.u32()?);
-        if cell <= 0.0 || nx == 0 || nz == 0 || ny == 0 || ny > MAX_LAYERS {
+        let (nx, nz, ny, stride) = (r.u32()?, r.u32()?, r.u32()?, r.u32()?);
+        if cell <= 0.0 || nx == 0 || nz == 0 || ny == 0 || ny >= MAX_LAYERS {
             return corrupt("grid dimensions");
+        }
+        if !(2..=MAX_COLUMN_LAYERS + 2).contains(&stride) {
+            return corrupt("grid column stride");
         }
         let size = bounds.size();
         let inv = 1.0 / cell;
@@ -130,38 +140,14 @@ impl CollisionIndex {
         {
             return corrupt("grid dimensions do not match the bounds");
         }
-        let ncols = (nx as usize)
+        let words = (nx as usize)
             .checked_mul(nz as usize)
+            .and_then(|c| c.checked_mul(stride as usize))
             .ok_or(BlobError::Corrupt("grid dimensions overflow"))?;
-        r.expect_records(ncols, 16)?;
-        let mut columns = Vec::with_capacity(ncols);
-        for _ in 0..ncols {
-            let (first_cell, base_layer, layers, complete) =
-                (r.u32()?, r.u32()?, r.u32()?, r.u32()?);
-            if complete > 1 || base_layer.checked_add(layers).is_none_or(|top| top > ny) {
-                return corrupt("grid column");
-            }
-            columns.push(Column {
-                first_cell,
-                base_layer,
-                layers,
-                complete: complete == 1,
-            });
-        }
-        let starts = r.u32()? as usize;
-        r.expect_records(starts, 4)?;
-        let mut cell_starts = Vec::with_capacity(starts);
-        for _ in 0..starts {
-            cell_starts.push(r.u32()?);
-        }
-        let cells = starts
-            .checked_sub(1)
-            .ok_or(BlobError::Corrupt("no cell starts"))?;
-        if columns
-            .iter()
-            .any(|c| (c.first_cell as u64 + c.layers as u64) > cells as u64)
-        {
-            return corrupt("column cells beyond the cell table");
+        r.expect_records(words, 4)?;
+        let mut table = Vec::with_capacity(words);
+        for _ in 0..words {
+            table.push(r.u32()?);
         }
         let refs_len = r.u32()? as usize;
         r.expect_records(refs_len, 4)?;
@@ -170,11 +156,21 @@ impl CollisionIndex {
             refs.push(r.u32()?);
         }
         r.finish()?;
-        if cell_starts[0] != 0
-            || cell_starts.windows(2).any(|w| w[0] > w[1])
-            || cell_starts[cells] as usize != refs.len()
-        {
-            return corrupt("cell starts");
+        for rec in table.chunks_exact(stride as usize) {
+            let col = Column::unpack(rec[0]);
+            if col.pack() != rec[0]
+                || col.layers + 2 > stride
+                || col.base_layer + col.layers > ny
+                || (col.layers == 0 && !col.complete)
+            {
+                return corrupt("grid column");
+            }
+            let offsets = &rec[1..];
+            if offsets.windows(2).any(|w| w[0] > w[1])
+                || offsets.last().is_some_and(|&e| e as usize > refs.len())
+            {
+                return corrupt("grid cell offsets");
+            }
         }
         if refs.iter().any(|&t| t as usize >= n) {
             return corrupt("cell references a missing triangle");
@@ -182,6 +178,7 @@ impl CollisionIndex {
         Ok(CollisionIndex {
             bounds,
             height_limit,
+            positions,
             tris,
             tri_ids,
             object_starts,
@@ -192,8 +189,8 @@ impl CollisionIndex {
                 nx,
                 nz,
                 ny,
-                columns,
-                cell_starts,
+                stride,
+                table,
                 refs,
             },
         })

@@ -13,6 +13,14 @@
 //! test first, then the exact separating-axis test, against the cell grown by a small
 //! margin so that a segment crossing a cell corner, which float rounding may walk past,
 //! still meets the triangle in a cell it visits.
+//!
+//! # Layout
+//!
+//! One fixed-size record of `stride` u32 per column, so that finding a cell's triangles
+//! costs one memory access before the triangle references themselves: a header
+//! (`base_layer | layers << 20 | complete << 31`) and `layers + 1` offsets into `refs`
+//! (cell `k` of the column holds `refs[rec[1 + k] .. rec[2 + k]]`); `stride` is the
+//! most layers any column has, plus two.
 
 use meshwalk_geom::{
     triangle_aabb_projections_overlap, triangle_intersects_aabb, Aabb, Triangle, Vec3,
@@ -20,17 +28,35 @@ use meshwalk_geom::{
 
 /// Margin around each cell, as a fraction of its edge, when assigning triangles.
 const CELL_MARGIN: f32 = 1e-3;
+/// Most layers a grid may have (20 bits of the column header).
+pub(crate) const MAX_LAYERS: u32 = 1 << 20;
+/// Most layers one column may have (11 bits of the column header).
+pub(crate) const MAX_COLUMN_LAYERS: u32 = (1 << 11) - 1;
 
+/// A column's header, unpacked.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Column {
-    /// Index of the column's lowest cell in `cell_starts`.
-    pub first_cell: u32,
     /// Global layer of the lowest cell.
     pub base_layer: u32,
     /// Number of cells (0 for a column over nothing).
     pub layers: u32,
     /// Every triangle over the column lies within its cells.
     pub complete: bool,
+}
+
+impl Column {
+    #[inline]
+    pub fn unpack(h: u32) -> Column {
+        Column {
+            base_layer: h & (MAX_LAYERS - 1),
+            layers: (h >> 20) & MAX_COLUMN_LAYERS,
+            complete: h >> 31 != 0,
+        }
+    }
+
+    pub fn pack(&self) -> u32 {
+        self.base_layer | (self.layers << 20) | (u32::from(self.complete) << 31)
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -41,9 +67,10 @@ pub(crate) struct Grid {
     pub nz: u32,
     /// Layers from `origin.y` to the top of the scene.
     pub ny: u32,
-    pub columns: Vec<Column>,
-    /// CSR: the triangles of cell `c` are `refs[cell_starts[c] .. cell_starts[c + 1]]`.
-    pub cell_starts: Vec<u32>,
+    /// u32 per column record: header and `layers + 1` offsets, padded.
+    pub stride: u32,
+    /// `nx · nz` column records, row by row in z.
+    pub table: Vec<u32>,
     pub refs: Vec<u32>,
 }
 
@@ -56,29 +83,39 @@ pub(crate) enum GridWalk {
 }
 
 impl Grid {
-    /// Indexes `tris` in cells up to `height_limit` above each column's ground.
-    pub fn build(tris: &[[Vec3; 3]], bounds: &Aabb, cell: f32, height_limit: f32) -> Grid {
+    /// Indexes the triangles (`corners(i)` for `i < count`) in cells up to
+    /// `height_limit` above each column's ground.
+    pub fn build(
+        count: usize,
+        corners: impl Fn(usize) -> [Vec3; 3],
+        bounds: &Aabb,
+        cell: f32,
+        height_limit: f32,
+    ) -> Grid {
         let origin = bounds.min;
         let size = bounds.size();
         let inv = 1.0 / cell;
         let nx = ((size.x * inv).floor() as u32 + 1).max(1);
         let nz = ((size.z * inv).floor() as u32 + 1).max(1);
-        let ny = ((size.y * inv).floor() as u32 + 1).max(1);
+        let ny = ((size.y * inv).floor() as u32 + 1).clamp(1, MAX_LAYERS - 1);
         let col_range = |lo: f32, hi: f32, n: u32, o: f32| {
             let a = (((lo - o) * inv - CELL_MARGIN).floor().max(0.0) as u32).min(n - 1);
             let b = (((hi - o) * inv + CELL_MARGIN).floor().max(0.0) as u32).min(n - 1);
             (a, b)
         };
-        let ncols = (nx * nz) as usize;
+        let ncols = (nx as usize) * (nz as usize);
         let mut ground = vec![f32::INFINITY; ncols];
         let mut top = vec![f32::NEG_INFINITY; ncols];
-        for t in tris {
-            let b = Triangle::new(t[0], t[1], t[2]).aabb();
+        let mut boxes = Vec::with_capacity(count);
+        for i in 0..count {
+            let t = corners(i);
+            let b = Aabb::new(t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]));
+            boxes.push(b);
             let (x0, x1) = col_range(b.min.x, b.max.x, nx, origin.x);
             let (z0, z1) = col_range(b.min.z, b.max.z, nz, origin.z);
             for z in z0..=z1 {
-                for x in x0..=x1 {
-                    let c = (z * nx + x) as usize;
+                let row = z as usize * nx as usize;
+                for c in row + x0 as usize..=row + x1 as usize {
                     ground[c] = ground[c].min(b.min.y);
                     top[c] = top[c].max(b.max.y);
                 }
@@ -86,11 +123,10 @@ impl Grid {
         }
         let layer_of = |y: f32| (((y - origin.y) * inv).floor().max(0.0) as u32).min(ny - 1);
         let mut columns = Vec::with_capacity(ncols);
-        let mut cells = 0u32;
+        let mut most = 0u32;
         for c in 0..ncols {
             if ground[c] > top[c] {
                 columns.push(Column {
-                    first_cell: cells,
                     base_layer: 0,
                     layers: 0,
                     complete: true,
@@ -98,60 +134,89 @@ impl Grid {
                 continue;
             }
             let base = layer_of(ground[c] - CELL_MARGIN * cell);
-            let limit = layer_of(ground[c] + height_limit);
+            let limit = layer_of(ground[c] + height_limit)
+                .min(base + MAX_COLUMN_LAYERS - 1)
+                .max(base);
             let highest = layer_of(top[c] + CELL_MARGIN * cell);
             let last = limit.min(highest);
+            let layers = last - base + 1;
+            most = most.max(layers);
             columns.push(Column {
-                first_cell: cells,
                 base_layer: base,
-                layers: last - base + 1,
+                layers,
                 complete: highest <= last,
             });
-            cells += last - base + 1;
         }
-        // (cell, triangle) pairs, then a counting sort into CSR.
-        let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(tris.len() * 4);
+        drop((ground, top));
+        let stride = most + 2;
+        // Count, then fill: each triangle's cells twice (the SAT test is repeated
+        // rather than a (cell, triangle) pair list stored).
         let margin = Vec3::splat(CELL_MARGIN * cell);
-        for (ti, t) in tris.iter().enumerate() {
+        let for_each_cell = |i: usize, b: &Aabb, f: &mut dyn FnMut(usize, u32)| {
+            let t = corners(i);
             let tri = Triangle::new(t[0], t[1], t[2]);
-            let b = tri.aabb();
             let (x0, x1) = col_range(b.min.x, b.max.x, nx, origin.x);
             let (z0, z1) = col_range(b.min.z, b.max.z, nz, origin.z);
             let (y0, y1) = col_range(b.min.y, b.max.y, ny, origin.y);
             let single = x0 == x1 && z0 == z1 && y0 == y1;
             for z in z0..=z1 {
                 for x in x0..=x1 {
-                    let col = columns[(z * nx + x) as usize];
-                    let lo = y0.max(col.base_layer);
-                    let hi = y1.min(col.base_layer + col.layers.saturating_sub(1));
-                    if col.layers == 0 || lo > hi {
+                    let c = z as usize * nx as usize + x as usize;
+                    let col = columns[c];
+                    if col.layers == 0 {
                         continue;
                     }
+                    let lo = y0.max(col.base_layer);
+                    let hi = y1.min(col.base_layer + col.layers - 1);
                     for y in lo..=hi {
-                        let min = origin + Vec3::new(x as f32, y as f32, z as f32) * cell;
-                        let cell_box = Aabb::new(min - margin, min + Vec3::splat(cell) + margin);
-                        let keep = single
-                            || (triangle_aabb_projections_overlap(&tri, &cell_box)
-                                && triangle_intersects_aabb(&tri, &cell_box));
+                        let keep = single || {
+                            let min = origin + Vec3::new(x as f32, y as f32, z as f32) * cell;
+                            let cell_box =
+                                Aabb::new(min - margin, min + Vec3::splat(cell) + margin);
+                            triangle_aabb_projections_overlap(&tri, &cell_box)
+                                && triangle_intersects_aabb(&tri, &cell_box)
+                        };
                         if keep {
-                            pairs.push((col.first_cell + (y - col.base_layer), ti as u32));
+                            f(c, y - col.base_layer);
                         }
                     }
                 }
             }
+        };
+        let mut counts = vec![0u32; ncols * stride as usize];
+        for (i, b) in boxes.iter().enumerate() {
+            for_each_cell(i, b, &mut |c, k| {
+                counts[c * stride as usize + 2 + k as usize] += 1;
+            });
         }
-        let mut cell_starts = vec![0u32; cells as usize + 1];
-        for &(c, _) in &pairs {
-            cell_starts[c as usize + 1] += 1;
+        // Prefix sums into offsets: record c's offsets are table[c·stride + 1 ..].
+        let mut table = counts;
+        let mut total = 0u32;
+        for (c, col) in columns.iter().enumerate() {
+            let rec = &mut table[c * stride as usize..(c + 1) * stride as usize];
+            rec[0] = col.pack();
+            rec[1] = total;
+            for k in 0..col.layers as usize {
+                total += rec[2 + k];
+                rec[2 + k] = total;
+            }
+            // Padding repeats the end, so every record's offsets are non-decreasing.
+            for k in col.layers as usize..rec.len() - 2 {
+                rec[2 + k] = total;
+            }
         }
-        for i in 1..cell_starts.len() {
-            cell_starts[i] += cell_starts[i - 1];
+        let mut fill: Vec<u32> = Vec::with_capacity(ncols * most as usize);
+        for c in 0..ncols {
+            let rec = &table[c * stride as usize..];
+            fill.extend_from_slice(&rec[1..1 + most as usize]);
         }
-        let mut fill = cell_starts.clone();
-        let mut refs = vec![0u32; pairs.len()];
-        for &(c, t) in &pairs {
-            refs[fill[c as usize] as usize] = t;
-            fill[c as usize] += 1;
+        let mut refs = vec![0u32; total as usize];
+        for (i, b) in boxes.iter().enumerate() {
+            for_each_cell(i, b, &mut |c, k| {
+                let slot = &mut fill[c * most as usize + k as usize];
+                refs[*slot as usize] = i as u32;
+                *slot += 1;
+            });
         }
         Grid {
             origin,
@@ -159,17 +224,27 @@ impl Grid {
             nx,
             nz,
             ny,
-            columns,
-            cell_starts,
+            stride,
+            table,
             refs,
         }
+    }
+
+    /// Number of cells.
+    pub fn cell_count(&self) -> usize {
+        self.table
+            .chunks_exact(self.stride as usize)
+            .map(|r| Column::unpack(r[0]).layers as usize)
+            .sum()
     }
 
     /// Walks the cells along `origin + t · delta`, `t ∈ [t_enter, t_exit]` (already
     /// clipped to the scene's bounds), calling `visit` with each cell's triangles;
     /// `visit` returns the parameter of the best hit so far (or `f32::INFINITY`), and the
     /// walk stops once that hit lies before the end of the current cell (3D DDA,
-    /// Amanatides–Woo).
+    /// Amanatides–Woo). A segment inside one cell (a walker's step, mostly) skips the
+    /// DDA set-up.
+    #[inline]
     pub fn walk(
         &self,
         origin: Vec3,
@@ -180,55 +255,88 @@ impl Grid {
     ) -> GridWalk {
         let inv_cell = 1.0 / self.cell;
         let p = (origin + delta * t_enter - self.origin) * inv_cell;
-        let n = [self.nx, self.ny, self.nz];
-        let mut cell = [0i64; 3];
-        let mut step = [0i64; 3];
-        let mut t_next = [f32::INFINITY; 3];
-        let mut t_step = [f32::INFINITY; 3];
-        for a in 0..3 {
-            let c = (p[a].floor() as i64).clamp(0, n[a] as i64 - 1);
-            cell[a] = c;
-            let d = delta[a] * inv_cell;
-            if d > 0.0 {
-                step[a] = 1;
-                t_step[a] = 1.0 / d;
-                t_next[a] = t_enter + ((c + 1) as f32 - p[a]) / d;
-            } else if d < 0.0 {
-                step[a] = -1;
-                t_step[a] = -1.0 / d;
-                t_next[a] = t_enter + (c as f32 - p[a]) / d;
+        let q = (origin + delta * t_exit - self.origin) * inv_cell;
+        // Non-negative after clipping up to rounding: truncation is floor.
+        let cx = (p.x.max(0.0) as u32).min(self.nx - 1);
+        let cy = (p.y.max(0.0) as u32).min(self.ny - 1);
+        let cz = (p.z.max(0.0) as u32).min(self.nz - 1);
+        let ex = (q.x.max(0.0) as u32).min(self.nx - 1);
+        let ey = (q.y.max(0.0) as u32).min(self.ny - 1);
+        let ez = (q.z.max(0.0) as u32).min(self.nz - 1);
+        let stride = self.stride as usize;
+        // The cell's triangles, or `Err` above an incomplete column's cells.
+        let cell_refs = |x: u32, y: u32, z: u32| -> Result<&[u32], ()> {
+            let c = (z as usize * self.nx as usize + x as usize) * stride;
+            let rec = &self.table[c..c + stride];
+            let col = Column::unpack(rec[0]);
+            let k = y.wrapping_sub(col.base_layer);
+            if k < col.layers {
+                let k = k as usize;
+                Ok(&self.refs[rec[1 + k] as usize..rec[2 + k] as usize])
+            } else if !col.complete && y >= col.base_layer + col.layers {
+                Err(())
+            } else {
+                Ok(&[])
             }
+        };
+        if (cx, cy, cz) == (ex, ey, ez) {
+            return match cell_refs(cx, cy, cz) {
+                Ok(tris) => {
+                    if !tris.is_empty() {
+                        visit(tris);
+                    }
+                    GridWalk::Answered
+                }
+                Err(()) => GridWalk::LeftBand,
+            };
         }
+        let d = delta * inv_cell;
+        let axis = |c: u32, p: f32, d: f32| -> (i32, f32, f32) {
+            if d > 0.0 {
+                (1, t_enter + ((c + 1) as f32 - p) / d, 1.0 / d)
+            } else if d < 0.0 {
+                (-1, t_enter + (c as f32 - p) / d, -1.0 / d)
+            } else {
+                (0, f32::INFINITY, f32::INFINITY)
+            }
+        };
+        let (sx, mut nx_t, dx) = axis(cx, p.x, d.x);
+        let (sy, mut ny_t, dy) = axis(cy, p.y, d.y);
+        let (sz, mut nz_t, dz) = axis(cz, p.z, d.z);
+        let (mut x, mut y, mut z) = (cx, cy, cz);
         let mut best = f32::INFINITY;
         loop {
-            let column = &self.columns[(cell[2] as u32 * self.nx + cell[0] as u32) as usize];
-            let layer = cell[1] as u32;
-            let cell_exit = t_next[0].min(t_next[1]).min(t_next[2]);
-            if layer >= column.base_layer && layer < column.base_layer + column.layers {
-                let c = (column.first_cell + layer - column.base_layer) as usize;
-                let tris =
-                    &self.refs[self.cell_starts[c] as usize..self.cell_starts[c + 1] as usize];
-                if !tris.is_empty() {
-                    best = visit(tris);
+            match cell_refs(x, y, z) {
+                Ok(tris) => {
+                    if !tris.is_empty() {
+                        best = visit(tris);
+                    }
                 }
-            } else if !column.complete && layer >= column.base_layer + column.layers {
-                return GridWalk::LeftBand;
+                Err(()) => return GridWalk::LeftBand,
             }
+            let cell_exit = nx_t.min(ny_t).min(nz_t);
             if best <= cell_exit || cell_exit > t_exit {
                 return GridWalk::Answered;
             }
-            let a = if t_next[0] <= t_next[1] && t_next[0] <= t_next[2] {
-                0
-            } else if t_next[1] <= t_next[2] {
-                1
+            if nx_t <= ny_t && nx_t <= nz_t {
+                x = x.wrapping_add_signed(sx);
+                if x >= self.nx {
+                    return GridWalk::Answered;
+                }
+                nx_t += dx;
+            } else if ny_t <= nz_t {
+                y = y.wrapping_add_signed(sy);
+                if y >= self.ny {
+                    return GridWalk::Answered;
+                }
+                ny_t += dy;
             } else {
-                2
-            };
-            cell[a] += step[a];
-            if cell[a] < 0 || cell[a] >= n[a] as i64 {
-                return GridWalk::Answered;
+                z = z.wrapping_add_signed(sz);
+                if z >= self.nz {
+                    return GridWalk::Answered;
+                }
+                nz_t += dz;
             }
-            t_next[a] += t_step[a];
         }
     }
 }

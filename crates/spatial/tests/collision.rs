@@ -357,3 +357,55 @@ fn corrupted_blobs_are_rejected_without_panic() {
     }
     assert!(rejected > 20, "{rejected}");
 }
+
+/// The one segment of the bench's 20,000 at 100k triangles on which meshwalk and parry3d
+/// disagreed. It starts exactly on the +z wall of building 30 (z = 107.1856, the
+/// bench's 0–50 cm offset rounding to nothing) and goes into the building. The closed
+/// segment meets the wall at its start, so the hit at distance 0 is right: parry3d's
+/// triangle test picks its barycentric branch by the sign of the origin's plane
+/// distance, which is exactly 0 here, and for a ray along +normal it then rejects the
+/// hit. Brute force agrees with the index; the bench now settles each disagreement
+/// with an f64 reference instead of counting it against meshwalk.
+#[test]
+fn parry_disagreement_at_100k_segment_starting_on_a_wall() {
+    let start = Vec3::new(164.80809, 1.7, 107.1856);
+    let end = Vec3::new(164.84279, 1.7, 107.09181);
+    // Triangle 1185 of building 30 in `City::generate(100_000, 1)`.
+    let wall = [
+        Vec3::new(164.36617, 0.0, 107.1856),
+        Vec3::new(165.18968, 4.17393, 107.1856),
+        Vec3::new(165.18968, 0.0, 107.1856),
+    ];
+    let indices = [0u32, 1, 2];
+    let input = [MeshInput {
+        positions: &wall,
+        indices: &indices,
+    }];
+    let index = CollisionIndex::build(&input, &CollisionOptions::default()).unwrap();
+    let hit = index
+        .segment_first_hit(&Segment::new(start, end))
+        .expect("a segment starting on a wall and entering it is blocked at once");
+    assert_eq!(hit.distance, 0.0);
+    assert!(index.is_blocked(start, end));
+    // Either way through the plane, from exactly on it: hit at the start (walls are
+    // two-sided and closed).
+    let out = Vec3::new(164.84279, 1.7, 107.27939);
+    assert_eq!(
+        index
+            .segment_first_hit(&Segment::new(start, out))
+            .map(|h| h.distance),
+        Some(0.0)
+    );
+
+    // And in the city itself, against brute force.
+    let city = City::generate(100_000, 1);
+    let index = CollisionIndex::build(&city.inputs(), &CollisionOptions::default()).unwrap();
+    let got = index.segment_first_hit(&Segment::new(start, end));
+    same_hit(
+        got,
+        index.brute_force_first_hit(start, end - start, 1.0),
+        "100k city",
+    );
+    let got = got.unwrap();
+    assert_eq!((got.object, got.triangle, got.distance), (30, 1185, 0.0));
+}
