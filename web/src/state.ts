@@ -16,6 +16,10 @@ export interface FrameStats {
   collisionMs: number;
   /** Estimate of the page's memory: geometry + textures + wasm memory + JS heap where known. */
   memoryBytes: number;
+  /** Its parts: geometry + textures uploaded, WebAssembly memory, JS heap (0 where unknown). */
+  gpuBytes: number;
+  wasmBytes: number;
+  jsHeapBytes: number;
   /** Frames drawn since the page opened. */
   frame: number;
 }
@@ -54,6 +58,9 @@ export function emptyStats(): FrameStats {
     cullMs: 0,
     collisionMs: 0,
     memoryBytes: 0,
+    gpuBytes: 0,
+    wasmBytes: 0,
+    jsHeapBytes: 0,
     frame: 0,
   };
 }

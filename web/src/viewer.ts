@@ -151,12 +151,11 @@ export class Viewer {
         this.events.loading(this.loading);
       };
       const url = (p: string): string => new URL(p, this.baseUrl).href;
-      const core = SpatialCore.create();
-      const octree = fetchBytes(url(m.octree.file), onBytes);
       const coarse = fetchBytes(url(m.files[0]!.path), onBytes);
-      const collision = fetchBytes(url(m.collision.file), onBytes);
-      const c = await core;
-      c.loadOctree(await octree);
+      const c = await SpatialCore.create();
+      // The blobs go straight into the core's memory; the octree (a few kB) first.
+      await c.fetchBlob(url(m.octree.file), 0, m.octree.bytes, onBytes);
+      const collision = c.fetchBlob(url(m.collision.file), 1, m.collision.bytes, onBytes);
       const { boxes, counts, errors } = objectTables(m);
       c.setObjects(boxes, counts, errors);
       c.setWalker(m.eye_height_m, 0.25, 0.35, 50);
@@ -166,8 +165,7 @@ export class Viewer {
       this.queue.markLoaded(0);
       this.coarseReady = true;
       collision.then(
-        (bytes) => {
-          c.loadCollision(bytes);
+        () => {
           this.loading.walkable = true;
           this.settle();
           this.events.loading(this.loading);
@@ -243,7 +241,10 @@ export class Viewer {
       s.frameMs = s.frameMs === 0 ? dt * 1000 : s.frameMs + a * (dt * 1000 - s.frameMs);
       s.fps = 1000 / s.frameMs;
     }
-    s.memoryBytes = this.table.geometryBytes + this.table.textureBytes + this.core.memoryBytes + jsHeapBytes();
+    s.gpuBytes = this.table.geometryBytes + this.table.textureBytes;
+    s.wasmBytes = this.core.memoryBytes;
+    s.jsHeapBytes = jsHeapBytes();
+    s.memoryBytes = s.gpuBytes + s.wasmBytes + s.jsHeapBytes;
     this.afterFrame(now);
     this.events.frame(s, now);
   };

@@ -79,6 +79,8 @@ pub struct Core {
     visible: Vec<u32>,
     levels: Vec<u8>,
     levels_loose: Vec<u8>,
+    /// A blob being downloaded straight into linear memory (see [`Core::stage`]).
+    staging: Vec<u8>,
 }
 
 impl Default for Core {
@@ -153,6 +155,21 @@ impl Core {
         self.object_count = self.object_count.max(level_counts.len());
         self.reserve();
         Ok(())
+    }
+
+    /// Native form of [`Core::load_staged`].
+    pub fn try_load_staged(&mut self, kind: u32) -> Result<(), String> {
+        let bytes = std::mem::take(&mut self.staging);
+        match kind {
+            0 => self.try_load_octree(&bytes),
+            1 => self.try_load_collision(&bytes),
+            _ => Err(format!("unknown blob kind {kind}")),
+        }
+    }
+
+    /// The staging buffer (what the viewer writes through its view).
+    pub fn staging_mut(&mut self) -> &mut [u8] {
+        &mut self.staging
     }
 
     /// Sets the walker's body; lengths in metres.
@@ -252,7 +269,25 @@ impl Core {
             visible: Vec::new(),
             levels: Vec::new(),
             levels_loose: Vec::new(),
+            staging: Vec::new(),
         }
+    }
+
+    /// Makes a zeroed `len`-byte staging buffer and returns its byte address: the viewer
+    /// downloads a blob into it through a view, then calls [`Core::load_staged`], so the
+    /// blob is never copied through JS (a 100 MB collision index would otherwise be held
+    /// twice more in the JS heap while it is handed over).
+    pub fn stage(&mut self, len: usize) -> usize {
+        self.staging = Vec::new();
+        self.staging = vec![0; len];
+        self.staging.as_ptr() as usize
+    }
+
+    /// Loads the staged blob as the octree (`kind` 0) or the collision index (`kind` 1),
+    /// then frees the staging buffer.
+    #[wasm_bindgen(js_name = loadStaged)]
+    pub fn load_staged(&mut self, kind: u32) -> Result<(), JsError> {
+        self.try_load_staged(kind).map_err(|e| JsError::new(&e))
     }
 
     /// Loads the octree blob.
@@ -688,6 +723,26 @@ mod tests {
         let mut core = Core::new();
         core.try_load_collision(&index.to_bytes()).unwrap();
         core
+    }
+
+    #[test]
+    fn staged_blobs_load_and_free_the_staging_buffer() {
+        let boxes = row(3);
+        let tree =
+            LinearOctree::from_octree(&Octree::build(&boxes, OctreeOptions::default()).unwrap());
+        let bytes = tree.to_bytes();
+        let mut core = Core::new();
+        core.stage(bytes.len());
+        core.staging_mut().copy_from_slice(&bytes);
+        core.try_load_staged(0).unwrap();
+        assert_eq!(core.object_count(), 3);
+        assert!(core.staging_mut().is_empty());
+        core.stage(4);
+        assert!(
+            core.try_load_staged(1).is_err(),
+            "four zero bytes are no collision index"
+        );
+        assert!(core.try_load_staged(7).is_err());
     }
 
     #[test]

@@ -51,6 +51,37 @@ export class SpatialCore implements SegmentQuery {
     this.buffer = null;
   }
 
+  /**
+   * Downloads a blob straight into the core's memory and loads it (kind 0: octree,
+   * 1: collision index). `bytes` is the manifest's size; the body must match it.
+   */
+  async fetchBlob(url: string, kind: 0 | 1, bytes: number, onBytes: (n: number) => void): Promise<void> {
+    const res = await fetch(url);
+    if (!res.ok) throw new Error(`${url}: HTTP ${res.status}`);
+    const ptr = this.core.stage(bytes);
+    let at = 0;
+    const put = (chunk: Uint8Array): void => {
+      if (at + chunk.byteLength > bytes) throw new Error(`${url}: longer than the manifest's ${bytes} bytes`);
+      // A fresh view per chunk: nothing else allocates meanwhile, but a view is cheap.
+      new Uint8Array(this.memory.buffer, ptr + at, chunk.byteLength).set(chunk);
+      at += chunk.byteLength;
+      onBytes(chunk.byteLength);
+    };
+    if (res.body) {
+      const reader = res.body.getReader();
+      for (;;) {
+        const { done, value } = await reader.read();
+        if (done) break;
+        put(value);
+      }
+    } else {
+      put(new Uint8Array(await res.arrayBuffer()));
+    }
+    if (at !== bytes) throw new Error(`${url}: ${at} bytes, the manifest says ${bytes}`);
+    this.core.loadStaged(kind);
+    this.buffer = null;
+  }
+
   setObjects(boxes: Float32Array, levelCounts: Uint32Array, levelErrors: Float32Array): void {
     this.core.setObjects(boxes, levelCounts, levelErrors);
     this.buffer = null;

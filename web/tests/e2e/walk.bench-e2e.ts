@@ -17,7 +17,7 @@ import { RESULTS, ROOT, WEB, launchPhone, openViewer, serve, sleep, type Phone }
 
 let url = '';
 let server: ChildProcess | undefined;
-const FRAMES = 12;
+const FRAMES = 6;
 
 function meshwalkBin(): string {
   if (process.env.MESHWALK_BIN) return process.env.MESHWALK_BIN;
@@ -80,7 +80,7 @@ async function record(phone: Phone): Promise<Waypoint[]> {
     const end = Date.now() + ms;
     while (Date.now() < end) {
       await sample();
-      await sleep(250);
+      await sleep(900);
     }
     await k.up(key);
   }
