@@ -2,7 +2,8 @@
 //
 // URL parameters (all optional): scene=URL of manifest.json (default ./manifest.json),
 // dpr=largest device-pixel ratio drawn (default 2), error=LOD tolerance in device px
-// (default 2), culling=0 / lod=0 to start with them off, hud=1 to show the HUD.
+// (default 2), culling=0 / lod=0 to start with them off, hud=1 to show the HUD,
+// gpumb=geometry budget in MB (default 160).
 
 import { makeApi } from './api';
 import { Hud, Label, LoadingBar, Toast, locateButton } from './ui/panels';
@@ -28,6 +29,7 @@ const viewer = new Viewer(
     hysteresis: 0.25,
     culling: params.get('culling') !== '0',
     lod: params.get('lod') !== '0',
+    gpuBudgetBytes: num('gpumb', 160) * 1048576,
   },
   {
     loading: (s) => loadingBar.show(s),

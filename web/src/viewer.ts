@@ -24,6 +24,8 @@ export interface ViewerOptions {
   hysteresis: number;
   culling: boolean;
   lod: boolean;
+  /** Geometry kept in memory at most, bytes (finer levels shown longest ago are dropped). */
+  gpuBudgetBytes: number;
 }
 
 export interface ViewerEvents {
@@ -187,7 +189,7 @@ export class Viewer {
     const file = this.manifest!.files[f]!;
     const buf = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength) as ArrayBuffer;
     const gltf = await this.loader.parseAsync(buf, this.baseUrl);
-    await this.table!.adopt(file, gltf);
+    await this.table!.adopt(file, gltf, f);
   }
 
   private fail(message: string): void {
@@ -326,6 +328,7 @@ export class Viewer {
       }
     }
     table.commit();
+    table.evict(this.options.gpuBudgetBytes, (f) => queue.markUnloaded(f));
     queue.pump();
     this.stats.visible = shown;
     this.stats.objects = m.objects.length;

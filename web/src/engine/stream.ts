@@ -70,6 +70,14 @@ export class FileQueue {
     }
   }
 
+  /** Marks a file no longer (wholly) loaded: its nodes were evicted. */
+  markUnloaded(file: number): void {
+    if (this.state[file] === LOADED) {
+      this.state[file] = NONE;
+      this.loadedFiles--;
+    }
+  }
+
   /** Starts a frame's wishes. */
   begin(): void {
     for (const f of this.wantedList) this.priority[f] = Infinity;

@@ -6,6 +6,16 @@ import * as THREE from 'three';
 import type { GLTF } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import type { FileEntry, Manifest } from '../engine/manifest';
 
+/** A finer level's node that may be evicted to keep GPU memory within budget. */
+interface Resident {
+  node: THREE.Object3D;
+  id: number;
+  level: number;
+  file: number;
+  bytes: number;
+  lastShown: number;
+}
+
 export class ObjectTable {
   readonly root = new THREE.Group();
   /** levels[id][level]: the level's node, null until its bundle is in. */
@@ -19,6 +29,11 @@ export class ObjectTable {
   /** Geometry bytes uploaded (positions, normals, uvs, indices), for the memory estimate. */
   geometryBytes = 0;
   textureBytes = 0;
+  /** Finer levels in memory (the coarse bundle's are never evicted). */
+  private readonly resident: Resident[] = [];
+  private readonly residentOf = new Map<THREE.Object3D, Resident>();
+  private frameNo = 0;
+  evicted = 0;
 
   constructor(readonly manifest: Manifest) {
     this.levels = manifest.objects.map((o) => o.levels.map(() => null));
@@ -33,7 +48,7 @@ export class ObjectTable {
   }
 
   /** Adopts the nodes of a parsed bundle: node k is object file.objects[k]. */
-  async adopt(file: FileEntry, gltf: GLTF): Promise<void> {
+  async adopt(file: FileEntry, gltf: GLTF, fileIndex: number): Promise<void> {
     const parser = gltf.parser;
     for (let k = 0; k < file.objects.length; k++) {
       const id = file.objects[k]!;
@@ -53,17 +68,28 @@ export class ObjectTable {
       node.updateMatrixWorld(true);
       this.root.add(node);
       this.levels[id]![level] = node;
+      if (file.level !== null) {
+        const r: Resident = { node, id, level, file: fileIndex, bytes: this.lastMeshBytes, lastShown: this.frameNo };
+        this.resident.push(r);
+        this.residentOf.set(node, r);
+      }
+      this.lastMeshBytes = 0;
     }
   }
+
+  private lastMeshBytes = 0;
 
   /** Shares one material (and texture) per manifest material across bundles. */
   private adoptMesh(mesh: THREE.Mesh, file: FileEntry, associations: Map<unknown, { materials?: number }>): void {
     const g = mesh.geometry;
+    let bytes = 0;
     for (const name in g.attributes) {
       const a = g.attributes[name] as THREE.BufferAttribute;
-      this.geometryBytes += a.array.byteLength;
+      bytes += a.array.byteLength;
     }
-    if (g.index) this.geometryBytes += g.index.array.byteLength;
+    if (g.index) bytes += g.index.array.byteLength;
+    this.geometryBytes += bytes;
+    this.lastMeshBytes += bytes;
     const material = mesh.material as THREE.Material;
     const glbIndex = associations.get(material)?.materials;
     const manifestIndex = glbIndex === undefined ? undefined : file.materials[glbIndex];
@@ -88,6 +114,7 @@ export class ObjectTable {
   /** Starts a frame's selection. */
   begin(): void {
     this.next.length = 0;
+    this.frameNo++;
   }
 
   /** Marks object `id` to be drawn at `level` this frame. */
@@ -99,10 +126,42 @@ export class ObjectTable {
   /** Ends the selection: hides what was shown and is not any more, shows the rest. */
   commit(): void {
     for (const n of this.shown) n.visible = false;
-    for (const n of this.next) n.visible = true;
+    for (const n of this.next) {
+      n.visible = true;
+      const r = this.residentOf.get(n);
+      if (r) r.lastShown = this.frameNo;
+    }
     const t = this.shown;
     this.shown = this.next;
     this.next = t;
+  }
+
+  /**
+   * Keeps geometry within `budgetBytes` (phone browsers kill pages near 300 MB,
+   * 3DTilesRendererJS #396): evicts the finer levels shown longest ago — never one
+   * shown this frame, never a coarse one — down to 90 % of the budget. Calls
+   * `unloaded(file)` for each bundle that lost a node, so that it can be fetched again.
+   */
+  evict(budgetBytes: number, unloaded: (file: number) => void): void {
+    if (this.geometryBytes <= budgetBytes) return;
+    this.resident.sort((a, b) => a.lastShown - b.lastShown);
+    let drop = 0;
+    while (drop < this.resident.length && this.geometryBytes > 0.9 * budgetBytes) {
+      const r = this.resident[drop]!;
+      if (r.lastShown >= this.frameNo) break;
+      r.node.removeFromParent();
+      r.node.traverse((o) => {
+        const mesh = o as THREE.Mesh;
+        if (mesh.isMesh) mesh.geometry.dispose();
+      });
+      this.levels[r.id]![r.level] = null;
+      this.residentOf.delete(r.node);
+      this.geometryBytes -= r.bytes;
+      this.evicted++;
+      unloaded(r.file);
+      drop++;
+    }
+    this.resident.splice(0, drop);
   }
 
   /** Every three.js material in use (for context-loss recovery and highlight). */

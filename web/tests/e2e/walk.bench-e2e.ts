@@ -134,6 +134,10 @@ it('culling + LOD make the scripted walk ≥ 3× faster; the first coarse view c
   const stats0 = await phone.page.evaluate(() => window.meshwalk!.stats);
   const walk = await record(phone);
   const on = await measure(phone, walk, true, true);
+  const memoryOn = await phone.page.evaluate(() => {
+    const s = window.meshwalk!.stats;
+    return { total: s.memoryBytes, gpu: s.gpuBytes, wasm: s.wasmBytes, jsHeap: s.jsHeapBytes };
+  });
   const off = await measure(phone, walk, false, false);
   const memory = await phone.page.evaluate(() => window.meshwalk!.stats.memoryBytes);
   await phone.close();
@@ -147,7 +151,8 @@ it('culling + LOD make the scripted walk ≥ 3× faster; the first coarse view c
     cullingAndLodOff: off,
     speedup: off.meanMs / on.meanMs,
     firstCoarseViewMs: { median: firstViewMs, runs: firstViews },
-    memoryBytesAllFullDetail: memory,
+    memoryAfterWalkCullingAndLodOn: memoryOn,
+    memoryBytesAfterBothWalks: memory,
   };
   fs.mkdirSync(RESULTS, { recursive: true });
   fs.writeFileSync(path.join(RESULTS, 'bench.json'), JSON.stringify(result, null, 2));
