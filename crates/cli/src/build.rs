@@ -200,8 +200,13 @@ pub fn print_summary(report: &BuildReport) {
         megabytes(report.package_bytes)
     );
     println!(
-        "first view   {} (lod/coarse.glb + octree.bin + collision.bin)",
-        megabytes(report.coarse_view_bytes)
+        "first view   {} (lod/coarse.glb + octree.bin; manifest.json {})",
+        megabytes(report.coarse_view_bytes),
+        megabytes(report.manifest_bytes)
+    );
+    println!(
+        "collision    {} (collision.bin, full detail)",
+        megabytes(report.manifest.collision.bytes)
     );
     println!("written      {}", megabytes(report.bytes_written));
     if report.viewer_files > 0 {

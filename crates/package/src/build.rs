@@ -293,7 +293,7 @@ fn build_key(scene: &PackScene, config: &SceneConfig, settings: &Settings) -> St
     field(&scene.source_meters_per_unit.to_le_bytes());
     for material in &scene.materials {
         field(material.name.as_bytes());
-        field(&floats(&material.base_color));
+        field(&floats(material.base_color));
         if let Some(texture) = &material.texture {
             field(texture.uri.as_bytes());
             match &texture.source {
@@ -445,7 +445,7 @@ fn assemble(
             .sum(),
         files: files.len() as u32,
         bytes: package_bytes,
-        coarse_bytes: files[0].bytes + (octree_bytes.len() + collision_bytes.len()) as u64,
+        coarse_bytes: files[0].bytes + octree_bytes.len() as u64,
     };
     Manifest {
         format: FORMAT_NAME.into(),
@@ -611,6 +611,7 @@ fn report(
         bytes_written,
         package_bytes: manifest.totals.bytes,
         coarse_view_bytes: manifest.totals.coarse_bytes,
+        manifest_bytes: manifest.to_json().len() as u64,
         viewer_files,
         stage_times,
         total_time: started.elapsed(),

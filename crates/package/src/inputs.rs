@@ -195,7 +195,25 @@ pub(crate) fn merge(scenes: Vec<Scene>, config: &SceneConfig) -> PackScene {
         merged.materials.extend(scene.materials);
     }
     merged.objects.retain(|o| o.mesh.triangle_count() > 0);
+    for object in &mut merged.objects {
+        drop_unused_uvs(&mut object.mesh, &merged.materials);
+    }
     merged
+}
+
+/// Texture coordinates of a mesh none of whose materials has a texture draw nothing,
+/// yet they cost 8 bytes a vertex in every level and their seams hold the simplifier
+/// back; they go.
+fn drop_unused_uvs(mesh: &mut IndexedMesh, materials: &[Material]) {
+    let textured = mesh.material_ranges.iter().any(|r| {
+        materials[r.material as usize]
+            .texture
+            .as_ref()
+            .is_some_and(|t| !matches!(t.source, meshwalk_mesh::TextureSource::Missing))
+    });
+    if !textured {
+        mesh.uvs = None;
+    }
 }
 
 /// `mesh` with `transform`, then the unit scale, then `offset` applied to its

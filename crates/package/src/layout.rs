@@ -1,7 +1,10 @@
-//! Which bundle holds which level (the layout of `docs/FORMAT.md`): every object's last
+//! Which file holds which level (the layout of `docs/FORMAT.md`): every object's last
 //! level in one coarse bundle, so one request shows the whole scene; each finer level
-//! bundled per linear-octree node, so the objects a node holds — near each other and of
-//! a size (the loose octree places by centre and size) — refine with one request.
+//! of each object in a file of its own, so refining fetches exactly what the camera
+//! needs. (Bundling the finer levels per octree node was measured on the demo campus
+//! and fetched four to five times the bytes for two thirds of the requests: a node
+//! near the walker also holds large, far-reaching objects — tree rows, lawns — that
+//! the view does not need at that level.)
 
 use meshwalk_io::to_glb;
 use meshwalk_mesh::{IndexedMesh, Material, Object, Scene, TextureSource};
@@ -22,8 +25,9 @@ pub(crate) struct Bundle {
     pub members: Vec<(u32, u32)>,
 }
 
-/// The bundles for objects with `level_counts[id]` levels each, placed in `octree`.
-/// The coarse bundle comes first, then the finer ones by level, then by node.
+/// The files for objects with `level_counts[id]` levels each, placed in `octree`: the
+/// coarse bundle first, then one file per finer (object, level), by level, then by
+/// object. Each finer file records the octree node that holds its object.
 pub(crate) fn plan(level_counts: &[usize], octree: &LinearOctree) -> Vec<Bundle> {
     let coarse = Bundle {
         path: COARSE_FILE.into(),
@@ -35,26 +39,25 @@ pub(crate) fn plan(level_counts: &[usize], octree: &LinearOctree) -> Vec<Bundle>
             .map(|(id, &count)| (id as u32, count as u32 - 1))
             .collect(),
     };
+    let mut node_of = vec![0u32; level_counts.len()];
+    for (index, node) in octree.nodes().iter().enumerate() {
+        let own = node.first_item as usize..(node.first_item + node.own_items) as usize;
+        for &id in &octree.item_ids()[own] {
+            node_of[id as usize] = index as u32;
+        }
+    }
     let mut bundles = vec![coarse];
     let finest_levels = level_counts.iter().copied().max().unwrap_or(1) - 1;
     for level in 0..finest_levels as u32 {
-        for (node_index, node) in octree.nodes().iter().enumerate() {
-            let own = node.first_item as usize..(node.first_item + node.own_items) as usize;
-            let mut ids: Vec<u32> = octree.item_ids()[own]
-                .iter()
-                .copied()
-                .filter(|&id| (level as usize) + 1 < level_counts[id as usize])
-                .collect();
-            if ids.is_empty() {
-                continue;
+        for (id, &count) in level_counts.iter().enumerate() {
+            if (level as usize) + 1 < count {
+                bundles.push(Bundle {
+                    path: format!("lod/l{level}/o{id}.glb"),
+                    level: Some(level),
+                    octree_node: Some(node_of[id]),
+                    members: vec![(id as u32, level)],
+                });
             }
-            ids.sort_unstable();
-            bundles.push(Bundle {
-                path: format!("lod/l{level}/n{node_index}.glb"),
-                level: Some(level),
-                octree_node: Some(node_index as u32),
-                members: ids.into_iter().map(|id| (id, level)).collect(),
-            });
         }
     }
     bundles

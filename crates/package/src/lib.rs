@@ -39,9 +39,10 @@ pub use config::{ConfigError, SceneConfig};
 pub use manifest::{Manifest, ManifestError};
 use meshwalk_mesh::UpAxis;
 
-/// The levels `meshwalk build` makes unless told otherwise: half, a quarter and a tenth
-/// of the full-detail triangles.
-pub const DEFAULT_LOD_RATIOS: [f32; 3] = [0.5, 0.25, 0.1];
+/// The levels `meshwalk build` makes unless told otherwise: half, a quarter, a tenth
+/// and three hundredths of the full-detail triangles. The last is what the first view
+/// downloads: on the demo campus a tenth is still 5 MB of GLB, three hundredths under 2.
+pub const DEFAULT_LOD_RATIOS: [f32; 4] = [0.5, 0.25, 0.1, 0.03];
 
 /// How to build a site.
 #[derive(Clone, Debug, PartialEq)]
@@ -159,8 +160,10 @@ pub struct BuildReport {
     pub bytes_written: u64,
     /// Bytes of the package (bundles and blobs), whether written now or reused.
     pub package_bytes: u64,
-    /// Bytes of the first complete, walkable view: coarse bundle, octree, collision.
+    /// Bytes of the first complete view: the coarse bundle and the octree.
     pub coarse_view_bytes: u64,
+    /// Bytes of `manifest.json`.
+    pub manifest_bytes: u64,
     /// Files copied from the viewer folder (0 when a placeholder page was written).
     pub viewer_files: usize,
     /// Wall time of each stage that ran, in [`Stage`] order. `Simplify` and `Index` run

@@ -77,10 +77,13 @@ fn step(
     }
     // Collapses alone cannot get there within the budget: small shells are in the way,
     // and a simplifier that cannot reach its target keeps collapsing what it can, at
-    // any cost. Drop small shells first, down to twice the target, then simplify the
-    // rest.
+    // any cost. Drop small shells first, smallest first, until the target is met or
+    // only shells too large to drop are left, then simplify the rest.
     let (pruned, dropped_m) =
-        drop_small_components(mesh, 2 * target, budget_m).unwrap_or_else(|| (mesh.clone(), 0.0));
+        drop_small_components(mesh, target, budget_m).unwrap_or_else(|| (mesh.clone(), 0.0));
+    if pruned.triangle_count() <= target {
+        return Ok(worth(&pruned).then_some((pruned, dropped_m)));
+    }
     let (simplified, error_m) = simplify_to(&pruned, target, false)?;
     if error_m <= budget_m && worth(&simplified) {
         return Ok(Some((simplified, error_m.max(dropped_m))));

@@ -254,7 +254,8 @@ pub struct Totals {
     pub files: u32,
     /// Bytes of the bundles and blobs (not the manifest, not the viewer).
     pub bytes: u64,
-    /// Bytes of the coarse bundle and both blobs: the first complete, walkable view.
+    /// Bytes of the coarse bundle and the octree: the first complete view (the
+    /// collision index, needed to walk, is counted in `bytes` only).
     pub coarse_bytes: u64,
 }
 

@@ -1,0 +1,401 @@
+//! Sites built from real models: every GLB passes glTF-Validator, the manifest matches
+//! the documented schema, the blobs read back to what was built, two builds give the
+//! same bytes at any thread count, unchanged inputs are reused, and a failed build
+//! leaves no manifest.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use sha2::Digest;
+
+use meshwalk_io::LoadOptions;
+use meshwalk_package::manifest::{MANIFEST_FILE, OCTREE_FILE};
+use meshwalk_package::{build_site, BuildError, BuildOptions, Manifest, NoProgress};
+use meshwalk_spatial::{
+    CollisionIndex, CollisionOptions, LinearOctree, MeshInput, Octree, OctreeOptions,
+};
+
+const WORKSPACE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+const CAMPUS_MINI: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../examples/models/campus-mini.obj"
+);
+const SHARED_MODELS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/models");
+const SHARED_SCENES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/scenes");
+
+/// A temporary folder removed when dropped.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> Self {
+        let path =
+            std::env::temp_dir().join(format!("meshwalk-package-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&path);
+        std::fs::create_dir_all(&path).unwrap();
+        TempDir(path)
+    }
+
+    fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn options(site: &Path) -> BuildOptions {
+    BuildOptions::new(site)
+}
+
+fn read_manifest(site: &Path) -> Manifest {
+    let text = std::fs::read_to_string(site.join(MANIFEST_FILE)).unwrap();
+    Manifest::from_json(&text).unwrap()
+}
+
+/// Every file under `folder`, relative path → bytes.
+fn contents(folder: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
+    fn walk(root: &Path, folder: &Path, out: &mut BTreeMap<PathBuf, Vec<u8>>) {
+        for entry in std::fs::read_dir(folder).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                walk(root, &path, out);
+            } else {
+                let bytes = std::fs::read(&path).unwrap();
+                out.insert(path.strip_prefix(root).unwrap().to_path_buf(), bytes);
+            }
+        }
+    }
+    let mut out = BTreeMap::new();
+    walk(folder, folder, &mut out);
+    out
+}
+
+/// Runs the Khronos validator once over every GLB the manifest lists.
+fn assert_glbs_validate(site: &Path, manifest: &Manifest) {
+    let validator = Path::new(WORKSPACE).join("tools/gltf-validator");
+    assert!(
+        validator.join("node_modules").exists(),
+        "run: npm ci --prefix tools/gltf-validator (make test does)"
+    );
+    let files: Vec<PathBuf> = manifest.files.iter().map(|f| site.join(&f.path)).collect();
+    let output = Command::new("node")
+        .arg(validator.join("validate.mjs"))
+        .args(&files)
+        .output()
+        .expect("node runs");
+    let report = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "glTF-Validator:\n{report}");
+    assert_eq!(report.lines().count(), files.len(), "{report}");
+}
+
+/// Validates `site`'s manifest.json against docs/scene-package.schema.json.
+fn assert_manifest_matches_schema(site: &Path) {
+    let schema_path = Path::new(WORKSPACE).join("docs/scene-package.schema.json");
+    let schema: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(schema_path).unwrap()).unwrap();
+    let instance: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(site.join(MANIFEST_FILE)).unwrap()).unwrap();
+    let validator = jsonschema::validator_for(&schema).expect("the schema compiles");
+    let errors: Vec<String> = validator
+        .iter_errors(&instance)
+        .map(|e| format!("{} at {}", e, e.instance_path))
+        .collect();
+    assert!(
+        errors.is_empty(),
+        "manifest breaks the schema:\n{}",
+        errors.join("\n")
+    );
+}
+
+/// The manifest's own consistency: ids, levels, file/node cross references, sizes and
+/// hashes of what is on disk.
+fn assert_manifest_consistent(site: &Path, manifest: &Manifest) {
+    for (id, object) in manifest.objects.iter().enumerate() {
+        assert_eq!(object.id as usize, id);
+        assert!(!object.levels.is_empty());
+        assert!(object
+            .levels
+            .windows(2)
+            .all(|w| w[1].triangles < w[0].triangles && w[1].error_m >= w[0].error_m));
+        assert_eq!(object.levels[0].error_m, 0.0);
+        for level in &object.levels {
+            let file = &manifest.files[level.file as usize];
+            assert_eq!(
+                file.objects[level.node as usize] as usize, id,
+                "{}",
+                file.path
+            );
+        }
+        assert_eq!(
+            object.levels.last().unwrap().file,
+            0,
+            "last level in coarse.glb"
+        );
+    }
+    for (path, bytes, sha256) in manifest.listed_files() {
+        let data = std::fs::read(site.join(path)).unwrap();
+        assert_eq!(data.len() as u64, bytes, "{path}");
+        let digest: String = sha2::Sha256::digest(&data)
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect();
+        assert_eq!(digest, sha256, "{path}");
+    }
+}
+
+/// Loads `path` as the builder does and returns its full-detail objects, baked.
+fn full_detail(path: &str) -> Vec<(Vec<meshwalk_geom::Vec3>, Vec<u32>)> {
+    let scene = meshwalk_io::load(Path::new(path), &LoadOptions::default())
+        .unwrap()
+        .scene;
+    scene
+        .objects
+        .iter()
+        .map(|o| (o.world_positions().collect(), o.mesh.indices.clone()))
+        .collect()
+}
+
+#[test]
+fn campus_mini_builds_a_valid_site_whose_blobs_are_what_was_built() {
+    let site = TempDir::new("mini");
+    let report = build_site(&[CAMPUS_MINI.into()], &options(site.path()), &NoProgress).unwrap();
+    assert!(!report.reused);
+    assert_eq!(report.objects, 3);
+    assert_eq!(report.source_triangles, 26);
+    let manifest = read_manifest(site.path());
+    assert_eq!(manifest, report.manifest);
+    assert_manifest_matches_schema(site.path());
+    assert_manifest_consistent(site.path(), &manifest);
+    assert_glbs_validate(site.path(), &manifest);
+    assert_eq!(manifest.objects[1].name, "Library");
+    assert!(site.path().join("index.html").is_file(), "placeholder page");
+
+    // The octree blob is the octree of the objects' boxes, ids = manifest ids.
+    let octree_blob = std::fs::read(site.path().join(OCTREE_FILE)).unwrap();
+    let octree = LinearOctree::from_bytes(&octree_blob).unwrap();
+    let boxes: Vec<_> = manifest.objects.iter().map(|o| o.aabb.into()).collect();
+    let expected =
+        LinearOctree::from_octree(&Octree::build(&boxes, OctreeOptions::default()).unwrap());
+    assert_eq!(octree, expected);
+    let mut ids = octree.item_ids().to_vec();
+    ids.sort_unstable();
+    assert_eq!(ids, [0, 1, 2]);
+
+    // The collision blob is the index of the full-detail triangles.
+    let collision_blob = std::fs::read(site.path().join(&manifest.collision.file)).unwrap();
+    let collision = CollisionIndex::from_bytes(&collision_blob).unwrap();
+    let objects = full_detail(CAMPUS_MINI);
+    let inputs: Vec<MeshInput<'_>> = objects
+        .iter()
+        .map(|(positions, indices)| MeshInput { positions, indices })
+        .collect();
+    let options = CollisionOptions {
+        eye_height_m: manifest.eye_height_m,
+        ..CollisionOptions::default()
+    };
+    assert_eq!(collision, CollisionIndex::build(&inputs, &options).unwrap());
+    assert_eq!(collision.to_bytes(), collision_blob);
+}
+
+#[test]
+fn two_builds_give_identical_bytes_at_any_thread_count() {
+    let models = Path::new(SHARED_MODELS);
+    let input: PathBuf = if models.join("rocker-arm.obj").is_file() {
+        models.join("rocker-arm.obj")
+    } else {
+        eprintln!(
+            "skipping the large model: {} is missing",
+            models.join("rocker-arm.obj").display()
+        );
+        CAMPUS_MINI.into()
+    };
+    let one = TempDir::new("det-one");
+    let many = TempDir::new("det-many");
+    let single = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    single
+        .install(|| {
+            build_site(
+                std::slice::from_ref(&input),
+                &options(one.path()),
+                &NoProgress,
+            )
+        })
+        .unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(4)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        build_site(
+            std::slice::from_ref(&input),
+            &options(many.path()),
+            &NoProgress,
+        )
+    })
+    .unwrap();
+    let (a, b) = (contents(one.path()), contents(many.path()));
+    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+    for (path, bytes) in &a {
+        assert!(
+            bytes == &b[path],
+            "{} differs between builds",
+            path.display()
+        );
+    }
+}
+
+#[test]
+fn unchanged_inputs_are_reused_and_a_changed_input_rebuilds() {
+    let work = TempDir::new("reuse");
+    let model = work.path().join("campus.obj");
+    std::fs::copy(CAMPUS_MINI, &model).unwrap();
+    std::fs::copy(
+        Path::new(CAMPUS_MINI).with_extension("mtl"),
+        work.path().join("campus-mini.mtl"),
+    )
+    .unwrap();
+    let site = work.path().join("site");
+    let first = build_site(std::slice::from_ref(&model), &options(&site), &NoProgress).unwrap();
+    assert!(!first.reused);
+    let before = contents(&site);
+    let second = build_site(std::slice::from_ref(&model), &options(&site), &NoProgress).unwrap();
+    assert!(second.reused, "unchanged inputs reuse the package");
+    assert_eq!(second.bytes_written, 0);
+    assert_eq!(contents(&site), before);
+
+    let forced = BuildOptions {
+        force: true,
+        ..options(&site)
+    };
+    assert!(
+        !build_site(std::slice::from_ref(&model), &forced, &NoProgress)
+            .unwrap()
+            .reused
+    );
+
+    // A changed MTL (not the OBJ) changes the content key.
+    let mtl = work.path().join("campus-mini.mtl");
+    let text = std::fs::read_to_string(&mtl)
+        .unwrap()
+        .replace("Kd 0.62", "Kd 0.7");
+    std::fs::write(&mtl, text).unwrap();
+    let third = build_site(std::slice::from_ref(&model), &options(&site), &NoProgress).unwrap();
+    assert!(!third.reused);
+    assert_ne!(third.manifest.build.key, first.manifest.build.key);
+
+    // Other options are part of the key too.
+    let coarser = BuildOptions {
+        lod_ratios: Some(vec![0.3]),
+        ..options(&site)
+    };
+    assert!(!build_site(&[model], &coarser, &NoProgress).unwrap().reused);
+}
+
+#[test]
+fn a_failed_build_leaves_no_manifest_and_foreign_files_survive() {
+    let work = TempDir::new("fail");
+    let site = work.path().join("site");
+    build_site(&[CAMPUS_MINI.into()], &options(&site), &NoProgress).unwrap();
+    std::fs::write(site.join("notes.txt"), "mine").unwrap();
+    // A folder where the coarse bundle goes makes the next write fail.
+    let coarse = site.join("lod/coarse.glb");
+    std::fs::remove_file(&coarse).unwrap();
+    std::fs::create_dir_all(coarse.join("blocker")).unwrap();
+    let forced = BuildOptions {
+        force: true,
+        ..options(&site)
+    };
+    let error = build_site(&[CAMPUS_MINI.into()], &forced, &NoProgress).unwrap_err();
+    assert!(matches!(error, BuildError::Io { .. }), "{error}");
+    assert!(
+        !site.join(MANIFEST_FILE).exists(),
+        "no manifest describing missing files"
+    );
+    assert!(site.join("notes.txt").exists());
+
+    // --clean empties the site, yet refuses a site that holds the inputs.
+    let clean = BuildOptions {
+        clean: true,
+        ..options(&site)
+    };
+    build_site(&[CAMPUS_MINI.into()], &clean, &NoProgress).unwrap();
+    assert!(!site.join("notes.txt").exists());
+    assert!(site.join(MANIFEST_FILE).exists());
+    let inside = site.join("model.obj");
+    std::fs::copy(CAMPUS_MINI, &inside).unwrap();
+    let error = build_site(&[inside], &clean, &NoProgress).unwrap_err();
+    assert!(matches!(error, BuildError::UnsafeClean { .. }), "{error}");
+}
+
+#[test]
+fn files_of_the_previous_package_that_the_new_one_lacks_are_removed() {
+    let models = Path::new(SHARED_MODELS);
+    let input = models.join("stanford-bunny.obj");
+    if !input.is_file() {
+        eprintln!("skipping: {} is missing", input.display());
+        return;
+    }
+    let site = TempDir::new("stale");
+    let fine = BuildOptions {
+        lod_ratios: Some(vec![0.5, 0.25, 0.1]),
+        ..options(site.path())
+    };
+    let before = build_site(std::slice::from_ref(&input), &fine, &NoProgress).unwrap();
+    assert!(before.manifest.files.len() > 1, "finer levels have bundles");
+    let coarse_only = BuildOptions {
+        lod_ratios: Some(vec![0.1]),
+        ..options(site.path())
+    };
+    let after = build_site(&[input], &coarse_only, &NoProgress).unwrap();
+    let listed: Vec<&str> = after.manifest.listed_files().map(|(p, _, _)| p).collect();
+    for file in &before.manifest.files {
+        let exists = site.path().join(&file.path).exists();
+        assert_eq!(
+            exists,
+            listed.contains(&file.path.as_str()),
+            "{}",
+            file.path
+        );
+    }
+}
+
+#[test]
+fn shared_models_and_scenes_build_into_a_valid_site() {
+    let mut inputs = Vec::new();
+    for folder in [SHARED_MODELS, SHARED_SCENES] {
+        if Path::new(folder).is_dir() {
+            inputs.push(PathBuf::from(folder));
+        } else {
+            eprintln!("skipping {folder}: missing");
+        }
+    }
+    if inputs.is_empty() {
+        return;
+    }
+    let site = TempDir::new("shared");
+    let report = build_site(&inputs, &options(site.path()), &NoProgress).unwrap();
+    eprintln!(
+        "shared: {} objects, {} triangles → {} coarsest, {} bundles, {} bytes, {} warnings",
+        report.objects,
+        report.source_triangles,
+        report.coarse_triangles,
+        report.mesh_files,
+        report.package_bytes,
+        report.warnings.len()
+    );
+    let manifest = read_manifest(site.path());
+    assert_manifest_matches_schema(site.path());
+    assert_manifest_consistent(site.path(), &manifest);
+    assert_glbs_validate(site.path(), &manifest);
+    assert!(
+        manifest.materials.iter().any(|m| m.texture.is_some()),
+        "textured models keep textures"
+    );
+}
