@@ -5,28 +5,41 @@ NPM ?= npm
 FUZZ_SECONDS ?= 600
 FUZZ_TARGETS := obj tds gltf ply
 VALIDATOR := tools/gltf-validator
-DEMO_OUT := target/demo
 
-.PHONY: demo test lint unit-tests toolchain validator bench fuzz fuzz-tools clean
+.PHONY: demo test lint unit-tests web-tests viewer chromium toolchain validator bench fuzz fuzz-tools clean
 
-## demo: build the CLI and run it on the small models the repository carries.
-demo: toolchain
-	$(CARGO) build --release -p meshwalk-cli
-	mkdir -p $(DEMO_OUT)
-	./target/release/meshwalk info examples/models/campus-mini.obj examples/models/pyramid.ply
-	./target/release/meshwalk convert --force examples/models/campus-mini.obj $(DEMO_OUT)/campus-mini.glb
-	./target/release/meshwalk convert --force $(DEMO_OUT)/campus-mini.glb $(DEMO_OUT)/campus-mini.obj
-	./target/release/meshwalk info $(DEMO_OUT)/campus-mini.glb
+## demo: build the CLI and the viewer, then build the generated campus and serve it on
+## http://127.0.0.1:8080 (Ctrl-C stops).
+demo: toolchain viewer
+	$(CARGO) build --release --locked -p meshwalk-cli
+	./target/release/meshwalk demo --viewer web/dist
 
-## test: formatting, lints and every test.
-test: lint unit-tests
+## test: formatting, lints and every test (Rust, the viewer's unit and browser tests).
+test: lint unit-tests web-tests
 
 lint: toolchain
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets --locked -- -D warnings
 
-unit-tests: toolchain validator
+# The viewer is built first: the CLI's demo-site test serves its files.
+unit-tests: toolchain validator viewer
 	$(CARGO) test --workspace --locked
+
+web-tests: viewer chromium
+	$(NPM) test --prefix web
+
+## viewer: the WebAssembly core and the web viewer, into web/dist.
+viewer: web/node_modules/.package-lock.json
+	tools/build-wasm.sh
+	$(NPM) run build --prefix web
+
+web/node_modules/.package-lock.json: web/package-lock.json
+	@command -v $(NPM) >/dev/null || { echo "npm not found: install Node.js 20 or later"; exit 1; }
+	$(NPM) ci --prefix web --no-audit --no-fund
+
+# Browser tests drive Debian's Chromium (no browser download).
+chromium:
+	@command -v chromium >/dev/null || { apt-get update && apt-get install -y --no-install-recommends chromium; }
 
 toolchain:
 	@command -v $(CARGO) >/dev/null || { echo "cargo not found: install Rust from rustup.rs"; exit 1; }
@@ -53,7 +66,7 @@ fuzz: $(addprefix fuzz-,$(FUZZ_TARGETS))
 # copied into the (ignored) corpus folder at run time rather than into the repository.
 SEEDS_obj = $(wildcard examples/models/*.obj ../shared/models/beetle.obj ../shared/models/suzanne.obj ../shared/scenes/cornell_box/*.obj)
 SEEDS_tds = $(wildcard ../shared/models/portalgun/*.3ds ../shared/scenes/koupelna/*.3DS)
-SEEDS_gltf = $(wildcard target/demo/*.glb ../shared/models/collision-world.glb)
+SEEDS_gltf = $(wildcard ../shared/models/collision-world.glb)
 SEEDS_ply = $(wildcard examples/models/*.ply)
 
 fuzz-%: fuzz-tools
@@ -68,4 +81,4 @@ fuzz-tools:
 
 clean:
 	$(CARGO) clean
-	rm -rf $(VALIDATOR)/node_modules fuzz/target
+	rm -rf $(VALIDATOR)/node_modules web/node_modules web/dist fuzz/target
