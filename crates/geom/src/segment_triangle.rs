@@ -35,10 +35,12 @@ pub struct TriangleHit {
 
 /// Möller–Trumbore for the points `origin + direction · t`, `t ∈ [0, t_max]`.
 ///
-/// Every quantity is computed and the tests are combined without early exits: in a
-/// collision cell most triangles are rejected, each by a different test, and the
-/// mispredicted branches of the classic early-exit form cost more than the few products
-/// they save. The accepted set is exactly the early-exit form's.
+/// Two branches instead of the classic form's five early exits: first whether the
+/// segment reaches the triangle's plane within `[0, t_max]` (the usual rejection in a
+/// collision cell, and a well-predicted one), then the barycentric tests together —
+/// which of them rejects varies from triangle to triangle, and the mispredicted
+/// branches cost more than the products they would save. The accepted set is exactly
+/// the early-exit form's (the tests are a conjunction; only their order changed).
 #[inline(always)]
 #[must_use]
 pub fn moller_trumbore(
@@ -56,18 +58,19 @@ pub fn moller_trumbore(
     let sign = 1.0f32.copysign(det);
     let det_abs = det.abs();
     let t_vec = (origin - triangle.a) * sign;
+    let q = t_vec.cross(e1);
+    let t = e2.dot(q);
+    // The plane test first, as a branch: most triangles a segment is tested against lie
+    // in planes it does not reach (a wall it walks beside, the floor under a level
+    // step), so this branch is well predicted and skips the rest.
+    if !((det_abs > 0.0) & (t >= 0.0) & (t <= t_max * det_abs)) {
+        return None;
+    }
     let slack = EDGE_SLACK * det_abs;
     let u = t_vec.dot(p);
-    let q = t_vec.cross(e1);
     let v = direction.dot(q);
-    let t = e2.dot(q);
-    let inside = (det_abs > 0.0)
-        & (u >= -slack)
-        & (u <= det_abs + slack)
-        & (v >= -slack)
-        & (u + v <= det_abs + slack)
-        & (t >= 0.0)
-        & (t <= t_max * det_abs);
+    let inside =
+        (u >= -slack) & (u <= det_abs + slack) & (v >= -slack) & (u + v <= det_abs + slack);
     if !inside {
         return None;
     }

@@ -31,6 +31,13 @@ impl Rng {
     }
 }
 
+/// CPU time of this thread, seconds: on a shared, loaded machine the wall clock also
+/// counts other processes' time slices.
+fn thread_cpu_s() -> f64 {
+    let t = rustix::time::clock_gettime(rustix::time::ClockId::ThreadCPUTime);
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+}
+
 /// Mean ns per call of `f` over `items`, repeated for at least `budget`.
 fn mean_ns<T>(items: &[T], budget: Duration, mut f: impl FnMut(&T)) -> f64 {
     let start = Instant::now();
@@ -142,13 +149,16 @@ fn f64_first_hit(city: &City, s: &Segment) -> Option<f64> {
 
 fn collision_table(sizes: &[usize]) {
     println!("## One collision check, generated city (ns/query; ratios vs meshwalk)\n");
-    println!("| triangles | brute force | meshwalk segment | parry3d cast_local_ray | brute/meshwalk | parry/meshwalk | walker step median | pick median meshwalk / parry3d | build ms meshwalk / parry3d | build s per M tri | index / mesh MB | index/mesh | index B/tri | cells, refs |");
+    println!("| triangles | brute force | meshwalk segment | parry3d cast_local_ray | brute/meshwalk | parry/meshwalk | walker step median | pick median meshwalk / parry3d | build ms meshwalk / parry3d (wall; thread CPU) | build s per M tri (wall; CPU) | index / mesh MB | index/mesh | index B/tri | cells, refs |");
     println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for &target in sizes {
         let city = City::generate(target, 1);
         let tris = city.triangle_count();
+        let inputs = city.inputs();
         let t = Instant::now();
-        let index = CollisionIndex::build(&city.inputs(), &CollisionOptions::default()).unwrap();
+        let cpu = thread_cpu_s();
+        let index = CollisionIndex::build(&inputs, &CollisionOptions::default()).unwrap();
+        let build_cpu_ms = (thread_cpu_s() - cpu) * 1e3;
         let build_ms = t.elapsed().as_secs_f64() * 1e3;
         let mut vertices = Vec::new();
         let mut indices = Vec::new();
@@ -167,7 +177,9 @@ fn collision_table(sizes: &[usize]) {
             .map(|o| o.positions.len() * 12 + o.indices.len() * 4)
             .sum();
         let t = Instant::now();
+        let cpu = thread_cpu_s();
         let parry_mesh = parry3d::shape::TriMesh::new(vertices, indices).unwrap();
+        let parry_build_cpu_ms = (thread_cpu_s() - cpu) * 1e3;
         let parry_build_ms = t.elapsed().as_secs_f64() * 1e3;
 
         let mut rng = Rng(0x1234_5678_9abc_def1 ^ target as u64);
@@ -238,10 +250,11 @@ fn collision_table(sizes: &[usize]) {
         });
         let (cells, refs) = index.cell_stats();
         println!(
-            "| {tris} | {brute:.0} | {ours:.0} | {parry:.0} | {:.0} | {:.2} | {step:.0} | {pick:.0} / {parry_pick:.0} | {build_ms:.1} / {parry_build_ms:.1} | {:.3} | {:.1} / {:.1} | {:.2} | {:.1} | {cells}, {refs} |{}",
+            "| {tris} | {brute:.0} | {ours:.0} | {parry:.0} | {:.0} | {:.2} | {step:.0} | {pick:.0} / {parry_pick:.0} | {build_ms:.1} / {parry_build_ms:.1}; {build_cpu_ms:.1} / {parry_build_cpu_ms:.1} | {:.3}; {:.3} | {:.1} / {:.1} | {:.2} | {:.1} | {cells}, {refs} |{}",
             brute / ours,
             parry / ours,
             build_ms / 1e3 / (tris as f64 / 1e6),
+            build_cpu_ms / 1e3 / (tris as f64 / 1e6),
             index.memory_bytes() as f64 / 1e6,
             mesh_bytes as f64 / 1e6,
             index.memory_bytes() as f64 / mesh_bytes as f64,

@@ -14,11 +14,18 @@ fn main() {
     let city = City::generate(n, 1);
     let t = Instant::now();
     let index = CollisionIndex::build(&city.inputs(), &CollisionOptions::default()).unwrap();
+    let mesh: usize = city
+        .objects
+        .iter()
+        .map(|o| o.positions.len() * 12 + o.indices.len() * 4)
+        .sum();
     eprintln!(
-        "build {:?} cell {} stats {:?}",
+        "build {:?} cell {} stats {:?} memory {:.1} B/tri, {:.2}x mesh",
         t.elapsed(),
         index.cell_size_m(),
-        index.cell_stats()
+        index.cell_stats(),
+        index.memory_bytes() as f64 / index.triangle_count() as f64,
+        index.memory_bytes() as f64 / mesh as f64
     );
     let mut s = 0x1234_5678_9abc_def1u64;
     let mut unit = move || {

@@ -120,6 +120,14 @@ pub struct CollisionIndex {
     pub(crate) grid: Grid,
 }
 
+/// Height of a collision cell over its width. Below 1: a walker's segments are
+/// horizontal, so a flatter cell holds fewer pieces of the walls it crosses, and the
+/// floor falls out of the eye's layer.
+const LAYER_RATIO: f32 = 0.4;
+
+/// Cell width over the median triangle's √(2 · area): a cell holds a few pieces of a wall.
+const CELL_OVER_TRIANGLE: f32 = 1.2;
+
 /// Bounds grown by this fraction of their diagonal (and a millimetre) before clipping
 /// queries, so that triangles on the boundary are inside.
 const BOUNDS_MARGIN: f32 = 1e-4;
@@ -223,7 +231,8 @@ impl CollisionIndex {
         let cell = options
             .cell_size_m
             .unwrap_or_else(|| auto_cell_size(tris.len(), &corners, &bounds));
-        let grid = Grid::build(tris.len(), corners, &bounds, cell, height_limit);
+        let layer = cell * LAYER_RATIO;
+        let grid = Grid::build(tris.len(), corners, &bounds, cell, layer, height_limit);
         Ok(CollisionIndex {
             bounds,
             height_limit,
@@ -448,7 +457,13 @@ impl CollisionIndex {
 }
 
 /// The part `[t0, t1] ⊂ [0, 1]` of `origin + t · delta` inside `b`.
+#[inline]
 fn clip(b: &Aabb, origin: Vec3, delta: Vec3) -> Option<(f32, f32)> {
+    let end = origin + delta;
+    if b.contains_point(origin) && b.contains_point(end) {
+        // The usual case, without the slab test's three divisions.
+        return Some((0.0, 1.0));
+    }
     let ray = SlabRay::new(origin, delta);
     let t0 = (b.min - origin) * ray.inv_direction;
     let t1 = (b.max - origin) * ray.inv_direction;
@@ -457,7 +472,7 @@ fn clip(b: &Aabb, origin: Vec3, delta: Vec3) -> Option<(f32, f32)> {
     (near <= far).then_some((near, far))
 }
 
-/// 1.5 × the median of √(2 · area) over a sample of triangles (the side of the quad a
+/// [`CELL_OVER_TRIANGLE`] × the median of √(2 · area) over a sample of triangles (the side of the quad a
 /// triangle is half of), so a cell holds a few triangles of a wall; grown when the grid would have more columns than four per
 /// triangle (a sparse scene of small parts).
 fn auto_cell_size(count: usize, corners: &impl Fn(usize) -> [Vec3; 3], bounds: &Aabb) -> f32 {
@@ -474,7 +489,7 @@ fn auto_cell_size(count: usize, corners: &impl Fn(usize) -> [Vec3; 3], bounds: &
         .collect();
     let mid = extents.len() / 2;
     let median = *extents.select_nth_unstable_by(mid, f32::total_cmp).1;
-    let mut cell = (1.5 * median).max(0.05);
+    let mut cell = (CELL_OVER_TRIANGLE * median).max(0.05);
     let size = bounds.size();
     let max_columns = (4 * count).max(4096) as f32;
     let columns = (size.x / cell + 1.0) * (size.z / cell + 1.0);

@@ -14,7 +14,7 @@ const VERSION: u32 = 2;
 impl CollisionIndex {
     /// The blob: `"MWCI"`, version 2, bounds, H_r; vertex positions (3 × f32);
     /// triangles (3 × u32 vertex indices) and their input ids; object starts; BVH nodes
-    /// (bounds, first, count); the grid (origin, cell, nx, nz, ny, stride, `nx · nz ·
+    /// (bounds, first, count); the grid (origin, cell width, cell height, nx, nz, ny, stride, `nx · nz ·
     /// stride` column-record words, triangle references). All little-endian, u32
     /// counts before each array.
     #[must_use]
@@ -48,6 +48,7 @@ impl CollisionIndex {
         let g = &self.grid;
         w.vec3(g.origin);
         w.f32(g.cell);
+        w.f32(g.layer);
         w.u32(g.nx);
         w.u32(g.nz);
         w.u32(g.ny);
@@ -125,18 +126,22 @@ impl CollisionIndex {
         }
         let origin: Vec3 = r.vec3()?;
         let cell = r.f32()?;
+        let layer = r.f32()?;
         let (nx, nz, ny, stride) = (r.u32()?, r.u32()?, r.u32()?, r.u32()?);
-        if cell <= 0.0 || nx == 0 || nz == 0 || ny == 0 || ny >= MAX_LAYERS {
+        if cell <= 0.0 || layer <= 0.0 || nx == 0 || nz == 0 || ny == 0 || ny >= MAX_LAYERS {
             return corrupt("grid dimensions");
         }
         if !(2..=MAX_COLUMN_LAYERS + 2).contains(&stride) {
             return corrupt("grid column stride");
         }
         let size = bounds.size();
-        let inv = 1.0 / cell;
-        let expected = |extent: f32| (extent * inv).floor() as u64 + 1;
+        let expected = |extent: f32, edge: f32| (extent * (1.0 / edge)).floor() as u64 + 1;
         if (nx as u64, nz as u64, ny as u64)
-            != (expected(size.x), expected(size.z), expected(size.y))
+            != (
+                expected(size.x, cell),
+                expected(size.z, cell),
+                expected(size.y, layer),
+            )
         {
             return corrupt("grid dimensions do not match the bounds");
         }
@@ -186,6 +191,8 @@ impl CollisionIndex {
             grid: Grid {
                 origin,
                 cell,
+                layer,
+                inv_size: Vec3::new(cell, layer, cell).recip(),
                 nx,
                 nz,
                 ny,

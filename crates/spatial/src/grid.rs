@@ -62,7 +62,12 @@ impl Column {
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Grid {
     pub origin: Vec3,
+    /// Edge of a cell in x and z.
     pub cell: f32,
+    /// Height of a cell (a layer).
+    pub layer: f32,
+    /// `1 / (cell, layer, cell)`, kept so that a query divides nothing.
+    pub inv_size: Vec3,
     pub nx: u32,
     pub nz: u32,
     /// Layers from `origin.y` to the top of the scene.
@@ -90,19 +95,24 @@ impl Grid {
         corners: impl Fn(usize) -> [Vec3; 3],
         bounds: &Aabb,
         cell: f32,
+        layer: f32,
         height_limit: f32,
     ) -> Grid {
         let origin = bounds.min;
         let size = bounds.size();
         let inv = 1.0 / cell;
+        let inv_layer = 1.0 / layer;
         let nx = ((size.x * inv).floor() as u32 + 1).max(1);
         let nz = ((size.z * inv).floor() as u32 + 1).max(1);
-        let ny = ((size.y * inv).floor() as u32 + 1).clamp(1, MAX_LAYERS - 1);
-        let col_range = |lo: f32, hi: f32, n: u32, o: f32| {
-            let a = (((lo - o) * inv - CELL_MARGIN).floor().max(0.0) as u32).min(n - 1);
-            let b = (((hi - o) * inv + CELL_MARGIN).floor().max(0.0) as u32).min(n - 1);
+        let ny = ((size.y * inv_layer).floor() as u32 + 1).clamp(1, MAX_LAYERS - 1);
+        let range = |lo: f32, hi: f32, n: u32, o: f32, inv: f32| {
+            // Truncation of a non-negative number is its floor (and libm's floorf is a
+            // call on baseline x86-64).
+            let a = ((((lo - o) * inv - CELL_MARGIN).max(0.0)) as u32).min(n - 1);
+            let b = ((((hi - o) * inv + CELL_MARGIN).max(0.0)) as u32).min(n - 1);
             (a, b)
         };
+        let col_range = |lo: f32, hi: f32, n: u32, o: f32| range(lo, hi, n, o, inv);
         let ncols = (nx as usize) * (nz as usize);
         let mut ground = vec![f32::INFINITY; ncols];
         let mut top = vec![f32::NEG_INFINITY; ncols];
@@ -121,7 +131,7 @@ impl Grid {
                 }
             }
         }
-        let layer_of = |y: f32| (((y - origin.y) * inv).floor().max(0.0) as u32).min(ny - 1);
+        let layer_of = |y: f32| ((((y - origin.y) * inv_layer).max(0.0)) as u32).min(ny - 1);
         let mut columns = Vec::with_capacity(ncols);
         let mut most = 0u32;
         for c in 0..ncols {
@@ -133,11 +143,11 @@ impl Grid {
                 });
                 continue;
             }
-            let base = layer_of(ground[c] - CELL_MARGIN * cell);
+            let base = layer_of(ground[c] - CELL_MARGIN * layer);
             let limit = layer_of(ground[c] + height_limit)
                 .min(base + MAX_COLUMN_LAYERS - 1)
                 .max(base);
-            let highest = layer_of(top[c] + CELL_MARGIN * cell);
+            let highest = layer_of(top[c] + CELL_MARGIN * layer);
             let last = limit.min(highest);
             let layers = last - base + 1;
             most = most.max(layers);
@@ -151,13 +161,14 @@ impl Grid {
         let stride = most + 2;
         // Count, then fill: each triangle's cells twice (the SAT test is repeated
         // rather than a (cell, triangle) pair list stored).
-        let margin = Vec3::splat(CELL_MARGIN * cell);
+        let step = Vec3::new(cell, layer, cell);
+        let margin = step * CELL_MARGIN;
         let for_each_cell = |i: usize, b: &Aabb, f: &mut dyn FnMut(usize, u32)| {
             let t = corners(i);
             let tri = Triangle::new(t[0], t[1], t[2]);
             let (x0, x1) = col_range(b.min.x, b.max.x, nx, origin.x);
             let (z0, z1) = col_range(b.min.z, b.max.z, nz, origin.z);
-            let (y0, y1) = col_range(b.min.y, b.max.y, ny, origin.y);
+            let (y0, y1) = range(b.min.y, b.max.y, ny, origin.y, inv_layer);
             let single = x0 == x1 && z0 == z1 && y0 == y1;
             for z in z0..=z1 {
                 for x in x0..=x1 {
@@ -170,9 +181,8 @@ impl Grid {
                     let hi = y1.min(col.base_layer + col.layers - 1);
                     for y in lo..=hi {
                         let keep = single || {
-                            let min = origin + Vec3::new(x as f32, y as f32, z as f32) * cell;
-                            let cell_box =
-                                Aabb::new(min - margin, min + Vec3::splat(cell) + margin);
+                            let min = origin + Vec3::new(x as f32, y as f32, z as f32) * step;
+                            let cell_box = Aabb::new(min - margin, min + step + margin);
                             triangle_aabb_projections_overlap(&tri, &cell_box)
                                 && triangle_intersects_aabb(&tri, &cell_box)
                         };
@@ -183,14 +193,19 @@ impl Grid {
                 }
             }
         };
-        let mut counts = vec![0u32; ncols * stride as usize];
+        // (cell slot, triangle) pairs, then a counting sort into the column records.
+        let mut pairs: Vec<(u32, u32)> = Vec::new();
         for (i, b) in boxes.iter().enumerate() {
             for_each_cell(i, b, &mut |c, k| {
-                counts[c * stride as usize + 2 + k as usize] += 1;
+                pairs.push(((c * stride as usize + 2 + k as usize) as u32, i as u32));
             });
         }
+        drop(boxes);
+        let mut table = vec![0u32; ncols * stride as usize];
+        for &(slot, _) in &pairs {
+            table[slot as usize] += 1;
+        }
         // Prefix sums into offsets: record c's offsets are table[c·stride + 1 ..].
-        let mut table = counts;
         let mut total = 0u32;
         for (c, col) in columns.iter().enumerate() {
             let rec = &mut table[c * stride as usize..(c + 1) * stride as usize];
@@ -205,22 +220,20 @@ impl Grid {
                 rec[2 + k] = total;
             }
         }
-        let mut fill: Vec<u32> = Vec::with_capacity(ncols * most as usize);
-        for c in 0..ncols {
-            let rec = &table[c * stride as usize..];
-            fill.extend_from_slice(&rec[1..1 + most as usize]);
-        }
+        // Fill each cell from its start upwards (a cursor per slot: the slot before a
+        // cell's end slot holds its start).
         let mut refs = vec![0u32; total as usize];
-        for (i, b) in boxes.iter().enumerate() {
-            for_each_cell(i, b, &mut |c, k| {
-                let slot = &mut fill[c * most as usize + k as usize];
-                refs[*slot as usize] = i as u32;
-                *slot += 1;
-            });
+        let mut cursor = table.clone();
+        for &(slot, t) in &pairs {
+            let at = &mut cursor[slot as usize - 1];
+            refs[*at as usize] = t;
+            *at += 1;
         }
         Grid {
             origin,
             cell,
+            layer,
+            inv_size: Vec3::new(cell, layer, cell).recip(),
             nx,
             nz,
             ny,
@@ -253,7 +266,7 @@ impl Grid {
         t_exit: f32,
         mut visit: impl FnMut(&[u32]) -> f32,
     ) -> GridWalk {
-        let inv_cell = 1.0 / self.cell;
+        let inv_cell = self.inv_size;
         let p = (origin + delta * t_enter - self.origin) * inv_cell;
         let q = (origin + delta * t_exit - self.origin) * inv_cell;
         // Non-negative after clipping up to rounding: truncation is floor.
