@@ -40,10 +40,50 @@ fn main() {
             &result.mesh,
             &meshwalk_simplify::CompareOptions::default(),
         );
+        let positions: Vec<[f32; 3]> = mesh.positions.iter().map(|p| p.to_array()).collect();
+        let target = (f64::from(ratio) * mesh.triangle_count() as f64).round() as usize;
+        let theirs = meshwalk_mesh::IndexedMesh {
+            indices: meshopt::simplify_decoder(
+                &mesh.indices,
+                &positions,
+                3 * target,
+                f32::MAX,
+                meshopt::SimplifyOptions::None,
+                None,
+            ),
+            material_ranges: Vec::new(),
+            ..mesh.clone()
+        };
+        if let Some(dir) = std::env::var_os("DUMP") {
+            let write = |m: &meshwalk_mesh::IndexedMesh, file: &str| {
+                let mut out = String::new();
+                for p in &m.positions {
+                    out.push_str(&format!("v {} {} {}\n", p.x, p.y, p.z));
+                }
+                for t in m.indices.chunks_exact(3) {
+                    out.push_str(&format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1));
+                }
+                std::fs::write(Path::new(&dir).join(file), out).expect("writes");
+            };
+            write(&result.mesh, "ours.obj");
+            write(&theirs, "theirs.obj");
+        }
+        let t = meshwalk_simplify::compare(
+            &mesh,
+            &theirs,
+            &meshwalk_simplify::CompareOptions::default(),
+        );
         println!(
-            "{name} {ratio}: hausdorff {:.4} % mean {:.4} %",
+            "{name} {ratio}: hausdorff {:.4} % (a→b {:.4}, b→a {:.4}) mean {:.4} % | meshopt {:.4} % (a→b {:.4}, b→a {:.4}) mean {:.4} % | {}",
             q.hausdorff * 100.0,
-            q.mean * 100.0
+            q.a_to_b.max * 100.0,
+            q.b_to_a.max * 100.0,
+            q.mean * 100.0,
+            t.hausdorff * 100.0,
+            t.a_to_b.max * 100.0,
+            t.b_to_a.max * 100.0,
+            t.mean * 100.0,
+            if q.hausdorff <= t.hausdorff { "ok" } else { "WORSE" }
         );
         return;
     }

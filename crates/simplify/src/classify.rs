@@ -29,6 +29,12 @@ use crate::weld::{Fans, Topology, NONE};
 pub(crate) const BORDER: u8 = 1;
 /// The vertex lies on a feature edge of any kind.
 pub(crate) const FEATURE: u8 = 2;
+/// The vertex may not move (meshoptimizer's `Kind_Locked`): it lies on a number of
+/// boundary edges other than 0 or 2 — a place where boundary curves meet or end, which
+/// has no single curve to slide along. It may still receive collapses. (Vertices on
+/// non-manifold edges stay movable, along those edges: locking them cost beetle, whose
+/// 47 non-manifold edges run through its body, most of its freedom.)
+pub(crate) const LOCKED: u8 = 4;
 
 /// Vertex kinds, and the half-edges (as the corner they start at) that need a
 /// perpendicular constraint plane.
@@ -64,6 +70,8 @@ pub(crate) fn classify(
     crease_cos: f64,
 ) -> Classified {
     let mut flags = vec![0u8; topology.position.len()];
+    // Boundary edges per vertex, saturating (only 0, 2 and "other" matter).
+    let mut open = vec![0u8; topology.position.len()];
     let mut constrained = Vec::new();
     let ca = &topology.corner_attribute;
     let mut next_of = [0u32; FAN_BUFFER];
@@ -134,12 +142,21 @@ pub(crate) fn classify(
                 }
                 _ => (true, true, false),
             };
+            if count == 0 {
+                open[a as usize] = open[a as usize].saturating_add(1);
+                open[b as usize] = open[b as usize].saturating_add(1);
+            }
             let bits = (u8::from(border) * BORDER) | (u8::from(feature) * FEATURE);
             flags[a as usize] |= bits;
             flags[b as usize] |= bits;
             if constraint {
                 constrained.push((c, count == 0));
             }
+        }
+    }
+    for (f, &o) in flags.iter_mut().zip(&open) {
+        if o != 0 && o != 2 {
+            *f |= LOCKED;
         }
     }
     Classified { flags, constrained }

@@ -4,7 +4,13 @@
 //! A pass:
 //! 1. rebuilds the vertex fans (flat arrays, [`Fans`]) from the live triangles;
 //! 2. lets every vertex x propose its cheapest collapse x → y over its neighbours,
-//!    costed at y (one quadric evaluation per directed edge);
+//!    costed as the error of moving x to y: Q_x(p_y) / w_x, x's accumulated quadric at
+//!    y's position over its weight (one quadric evaluation per directed edge). The
+//!    target's own error Q_y(p_y) is not a cost of this collapse — it was paid when
+//!    y's earlier collapses were ranked — and counting it again made every collapse
+//!    onto a vertex that had already absorbed others look dear (meshoptimizer ranks the
+//!    same way). A border vertex may only slide along its boundary; a vertex where
+//!    boundaries meet or end does not move at all (see `classify`);
 //! 3. sorts the proposals by cost (radix sort on the f32 bits: exact order up to f32,
 //!    ties in vertex order — deterministic);
 //! 4. applies them cheapest first. A collapse *locks* both its endpoints for the rest of
@@ -27,7 +33,7 @@ use std::collections::BinaryHeap;
 
 use meshwalk_geom::DVec3;
 
-use crate::classify::{classify, face_normal, BORDER, FEATURE};
+use crate::classify::{classify, face_normal, BORDER, FEATURE, LOCKED};
 use crate::quadric::Quadric;
 use crate::weld::{FanEntry, Fans, Topology, NONE};
 use crate::Stop;
@@ -40,10 +46,11 @@ const FLIP_COS: f64 = 0.25;
 /// bbox diagonal, far below anything a viewer resolves and above f64 rounding of it.
 const DEGENERATE_AREA2: f64 = 1e-28;
 
-/// Boundary constraint planes weigh this much more than seam and material ones (per
-/// squared edge length): an open border is the outline itself, a seam only a line on a
-/// surface that the face planes already hold.
+/// Constraint-plane weight per unit edge length: boundaries 10, seams and material
+/// edges 0.5 on each of their two sides (meshoptimizer's factors). An open border is the
+/// outline itself; a seam only a line on a surface that the face planes already hold.
 const BORDER_PLANE_WEIGHT: f64 = 10.0;
+const SEAM_PLANE_WEIGHT: f64 = 0.5;
 
 /// Most attribute copies of one welded vertex that a collapse carries along; a vertex
 /// where more charts meet stays where it is.
@@ -57,7 +64,7 @@ const MAX_TRIES: usize = 8;
 /// A pass stops once proposals cost more than this times the cost of the proposal at
 /// which the pass's goal would be met if none were locked (meshoptimizer's factor): with
 /// about a third of proposals locked by earlier ones, the goal's cost is reached early.
-const PASS_ERROR_FACTOR: f64 = 1.5;
+const PASS_ERROR_FACTOR: f64 = 1.0;
 
 /// What a run asks for.
 pub(crate) struct Settings {
@@ -146,7 +153,7 @@ impl Engine {
                 let unit = normal / length;
                 unit_normals.push(unit);
                 let p0 = topo.position[topo.corner_vertex[3 * t] as usize];
-                let q = Quadric::from_plane(unit, p0, 0.5 * length);
+                let q = Quadric::from_plane(unit, p0, length.sqrt());
                 for k in 0..3 {
                     quadric[topo.corner_vertex[3 * t + k] as usize].add(&q);
                 }
@@ -170,7 +177,12 @@ impl Engine {
             let Some(perpendicular) = edge.cross(normal).try_normalize() else {
                 continue;
             };
-            let weight = edge.length_squared() * if border { BORDER_PLANE_WEIGHT } else { 1.0 };
+            let factor = if border {
+                BORDER_PLANE_WEIGHT
+            } else {
+                SEAM_PLANE_WEIGHT
+            };
+            let weight = edge.length() * factor;
             let q = Quadric::from_plane(perpendicular, topo.position[a], weight);
             quadric[a].add(&q);
             quadric[b].add(&q);
@@ -211,13 +223,14 @@ impl Engine {
         }
     }
 
-    /// Cost of collapsing x onto y: (key with the feature weight, raw cost).
-    /// (Q_x + Q_y)(p_y) is evaluated as Q_x(p_y) + Q_y(p_y), the second term cached.
+    /// Cost of collapsing x onto y: (key with the feature weight, raw cost). The raw
+    /// cost is Q_x(p_y) / w_x: the weighted mean squared distance from y's position to
+    /// the planes merged into x so far.
     #[inline]
     fn cost(&self, x: u32, y: u32) -> (f64, f64) {
         let (qx, ty) = (&self.quadric[x as usize], &self.target[y as usize]);
-        let weight = qx.weight + ty.weight;
-        let sum = qx.eval(ty.position) + ty.own_cost;
+        let weight = qx.weight;
+        let sum = qx.eval(ty.position);
         let raw = if weight > 0.0 { sum / weight } else { 0.0 };
         let raw = if raw.is_finite() { raw } else { f64::INFINITY };
         let key = if self.flags[x as usize] & FEATURE != 0 {
@@ -235,10 +248,17 @@ impl Engine {
     /// one of its triangles; a border vertex also needs the previous corners.
     fn propose(&self, x: u32) -> Option<Proposal> {
         let (mut best, mut best_key, mut best_length) = (NONE, f64::INFINITY, f64::INFINITY);
+        if self.flags[x as usize] & LOCKED != 0 {
+            return None;
+        }
         let px = self.target[x as usize].position;
         let border = self.flags[x as usize] & BORDER != 0;
-        for e in self.fans.of(x) {
+        let fan = self.fans.of(x);
+        for e in fan {
             let mut consider = |y: u32| {
+                if border && !self.boundary_edge(fan, y) {
+                    return;
+                }
                 let (key, _) = self.cost(x, y);
                 if key <= best_key {
                     let length = px.distance_squared(self.target[y as usize].position);
@@ -257,6 +277,23 @@ impl Engine {
             from: x,
             to: best,
         })
+    }
+
+    /// Whether x–y is a boundary edge, given x's fan: a border vertex slides only along
+    /// its boundary (meshoptimizer's rule), never inwards nor across to another boundary.
+    #[inline]
+    fn boundary_edge(&self, fan: &[FanEntry], y: u32) -> bool {
+        fan.iter()
+            .filter(|f| {
+                let (a, b) = (
+                    self.vertex_remap[f.next as usize],
+                    self.vertex_remap[f.prev as usize],
+                );
+                a != b && (a == y || b == y)
+            })
+            .take(3)
+            .count()
+            != 2
     }
 
     fn next_stamp(&mut self) -> u32 {
@@ -437,13 +474,17 @@ impl Engine {
     ) -> bool {
         self.alternatives.clear();
         let px = self.target[x as usize].position;
+        let border = self.flags[x as usize] & BORDER != 0;
         for i in 0..self.fans.of(x).len() {
             let e = self.fans.of(x)[i];
             let Some((a, b)) = self.live_others(e) else {
                 continue;
             };
             for y in [a, b] {
-                if y == refused || self.locked[y as usize] {
+                if y == refused
+                    || self.locked[y as usize]
+                    || (border && !self.boundary_edge(self.fans.of(x), y))
+                {
                     continue;
                 }
                 let (k, raw) = self.cost(x, y);
@@ -637,7 +678,10 @@ impl Engine {
                     break;
                 }
                 let (x, y) = (p.from, p.to);
-                if self.locked[x as usize] || self.locked[y as usize] {
+                if self.locked[x as usize] {
+                    continue;
+                }
+                if self.locked[y as usize] {
                     continue;
                 }
                 let (key, raw) = self.cost(x, y);

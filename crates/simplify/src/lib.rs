@@ -54,10 +54,13 @@ use meshwalk_mesh::{IndexedMesh, MaterialRange, MeshError};
 /// their edges above 40°, mostly scanner noise, which a crease would only freeze.
 pub const DEFAULT_CREASE_ANGLE_DEG: f32 = 40.0;
 
-/// Default W_a (the paper's contour weight). Large enough that a feature vertex moves
-/// only once the smooth regions around it cost several times as much; not so large that
-/// features block any simplification near them.
-pub const DEFAULT_FEATURE_WEIGHT: f32 = 10.0;
+/// Default W_a (the paper's contour weight). A feature vertex moves only once the smooth
+/// regions around it cost three times as much. Measured by `compare` on the benchmark
+/// models (BENCHMARKS.md): 10 spent so much of the triangle budget on seams and creases
+/// that the smooth parts went coarse (spot's and beetle's Hausdorff 1.3–1.5× that at 3);
+/// 1 and 1.5 lose fandisk's creases and spot's silhouette; 2–3 is the flat optimum and 3
+/// the one whose worst model is least bad.
+pub const DEFAULT_FEATURE_WEIGHT: f32 = 3.0;
 
 /// When to stop collapsing.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -140,8 +143,8 @@ pub struct Simplified {
     pub triangles: usize,
     /// The error reached, as a fraction of the input's bbox diagonal: the square root of
     /// the largest quadric cost among the collapses done, where a cost is the
-    /// area-weighted mean squared distance from the kept position to the planes of the
-    /// faces merged into both endpoints (feature weight not applied). 0 when nothing
+    /// weighted mean squared distance from the kept position to the planes of the
+    /// faces merged into the vertex that moved (feature weight not applied). 0 when nothing
     /// collapsed or everything collapsed within planes.
     pub error: f32,
     /// Whether the target was met: the triangle count for [`Target::Ratio`] and

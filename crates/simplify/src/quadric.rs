@@ -2,8 +2,10 @@
 //!
 //! A plane p = [a, b, c, d] with a² + b² + c² = 1 gives K_p = p pᵀ, and vᵀ K_p v (v = [x, y,
 //! z, 1]) is the squared distance from v to the plane. A vertex's quadric is the weighted
-//! sum of the K_p of its faces' planes; the weight (face area, or edge length² for a
-//! constraint plane) is summed alongside, so that `eval / weight` is a weighted *mean*
+//! sum of the K_p of its faces' planes; the weight (√(2 · face area), or edge length × a
+//! factor for a constraint plane — both linear in the mesh's scale, as meshoptimizer
+//! weighs them: an area weight lets a few large faces drown the small ones that carry a
+//! silhouette's detail) is summed alongside, so that `eval / weight` is a weighted *mean*
 //! squared distance — independent of how many faces were merged in, and comparable across
 //! a mesh with faces of very different sizes (meshoptimizer normalises the same way).
 //!
