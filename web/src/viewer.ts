@@ -179,6 +179,17 @@ export class Viewer {
     }
   }
 
+  /** Fetches the meshes again after a context loss: the coarse bundle, then as wanted. */
+  private async reloadMeshes(): Promise<void> {
+    const m = this.manifest;
+    if (!m || !this.table || !this.queue) return;
+    this.table.clear();
+    this.queue.reset();
+    const bytes = await fetchBytes(new URL(m.files[0]!.path, this.baseUrl).href, () => {});
+    await this.adoptBytes(0, bytes);
+    this.queue.markLoaded(0);
+  }
+
   private async loadFile(f: number): Promise<void> {
     const file = this.manifest!.files[f]!;
     const bytes = await fetchBytes(new URL(file.path, this.baseUrl).href, (n) => (this.loading.bytesLoaded += n));
@@ -187,7 +198,8 @@ export class Viewer {
 
   private async adoptBytes(f: number, bytes: Uint8Array): Promise<void> {
     const file = this.manifest!.files[f]!;
-    const buf = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength) as ArrayBuffer;
+    const whole = bytes.byteOffset === 0 && bytes.byteLength === bytes.buffer.byteLength;
+    const buf = (whole ? bytes.buffer : bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength)) as ArrayBuffer;
     const gltf = await this.loader.parseAsync(buf, this.baseUrl);
     await this.table!.adopt(file, gltf, f);
   }
@@ -529,11 +541,17 @@ export class Viewer {
       this.events.message('The graphics context was lost; restoring…');
     });
     canvas.addEventListener('webglcontextrestored', () => {
-      // three.js re-creates its GL state on restore; geometry and textures are
-      // re-uploaded from the CPU copies on the next render.
-      this.contextLost = false;
-      this.resize();
-      this.events.message('Graphics restored.');
+      // three.js re-creates its GL state on restore. The geometry's CPU copies were
+      // released after upload, so the bundles are fetched again, coarse first (the
+      // browser's cache usually has them).
+      void this.reloadMeshes().then(
+        () => {
+          this.contextLost = false;
+          this.resize();
+          this.events.message('Graphics restored.');
+        },
+        (e: unknown) => this.fail(`reloading after a context loss: ${String(e)}`),
+      );
     });
     const compass = (e: DeviceOrientationEvent): void => {
       const webkit = (e as DeviceOrientationEvent & { webkitCompassHeading?: number }).webkitCompassHeading;

@@ -70,6 +70,17 @@ export class FileQueue {
     }
   }
 
+  /** Forgets every file (they are fetched again as the view wants them). */
+  reset(): void {
+    this.state.fill(NONE);
+    this.loadedFiles = 0;
+    this.loadedBytes = 0;
+    this.generation++;
+  }
+
+  /** Bumped by reset: a fetch started before it does not mark its file loaded. */
+  private generation = 0;
+
   /** Marks a file no longer (wholly) loaded: its nodes were evicted. */
   markUnloaded(file: number): void {
     if (this.state[file] === LOADED) {
@@ -112,13 +123,15 @@ export class FileQueue {
       if (best < 0) return;
       this.state[best] = LOADING;
       this.active++;
+      const generation = this.generation;
       this.load(best).then(
         () => {
           this.active--;
-          this.markLoaded(best);
+          if (generation === this.generation) this.markLoaded(best);
         },
         (e: unknown) => {
           this.active--;
+          if (generation !== this.generation) return;
           this.state[best] = FAILED;
           this.failures++;
           console.warn(`meshwalk: ${this.manifest.files[best]?.path}: ${String(e)}`);

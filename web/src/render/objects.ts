@@ -16,6 +16,12 @@ interface Resident {
   lastShown: number;
 }
 
+/** Drops an attribute's CPU copy once three.js has uploaded it. */
+function releaseArray(this: { array: unknown }): void {
+  this.array = EMPTY;
+}
+const EMPTY = new Float32Array(0);
+
 export class ObjectTable {
   readonly root = new THREE.Group();
   /** levels[id][level]: the level's node, null until its bundle is in. */
@@ -35,7 +41,15 @@ export class ObjectTable {
   private frameNo = 0;
   evicted = 0;
 
-  constructor(readonly manifest: Manifest) {
+  /**
+   * With `releaseCpuCopies`, each vertex and index array is dropped once uploaded to the
+   * GPU (three.js's onUpload), so geometry is held once, not twice; a lost WebGL
+   * context then needs the bundles fetched again ({@link ObjectTable.clear}).
+   */
+  constructor(
+    readonly manifest: Manifest,
+    readonly releaseCpuCopies = true,
+  ) {
     this.levels = manifest.objects.map((o) => o.levels.map(() => null));
     this.wanted = new Int16Array(manifest.objects.length).fill(-1);
     this.materials = manifest.materials.map(() => null);
@@ -86,8 +100,12 @@ export class ObjectTable {
     for (const name in g.attributes) {
       const a = g.attributes[name] as THREE.BufferAttribute;
       bytes += a.array.byteLength;
+      if (this.releaseCpuCopies && a.isBufferAttribute) a.onUpload(releaseArray);
     }
-    if (g.index) bytes += g.index.array.byteLength;
+    if (g.index) {
+      bytes += g.index.array.byteLength;
+      if (this.releaseCpuCopies) g.index.onUpload(releaseArray);
+    }
     this.geometryBytes += bytes;
     this.lastMeshBytes += bytes;
     const material = mesh.material as THREE.Material;
@@ -109,6 +127,23 @@ export class ObjectTable {
       (material as THREE.MeshStandardMaterial).map?.dispose();
       material.dispose();
     }
+  }
+
+  /**
+   * Forgets every node (after a WebGL context loss, when the GPU copies are gone and
+   * the CPU copies were released). Nothing is disposed: the old GL objects died with
+   * the context, and the JS objects are left to the garbage collector. Shared materials
+   * and their textures stay (three.js re-uploads textures from their images).
+   */
+  clear(): void {
+    for (const n of [...this.root.children]) n.removeFromParent();
+    for (const l of this.levels) l.fill(null);
+    this.wanted.fill(-1);
+    this.resident.length = 0;
+    this.residentOf.clear();
+    this.shown.length = 0;
+    this.next.length = 0;
+    this.geometryBytes = 0;
   }
 
   /** Starts a frame's selection. */
