@@ -85,13 +85,10 @@ pub(crate) struct Outcome {
     pub(crate) stop: Stop,
 }
 
-/// A collapse target's position, `quadric[v].eval(position[v])` (what v's own merged
-/// faces cost where it stands) and its quadric's weight.
+/// What a collapse onto v reads of v: its position.
 #[derive(Clone, Copy)]
 struct TargetData {
     position: DVec3,
-    own_cost: f64,
-    weight: f64,
 }
 
 /// A vertex's proposal: collapse `from` onto `to` at heap `key`.
@@ -101,6 +98,12 @@ struct Proposal {
     from: u32,
     to: u32,
 }
+
+const NO_PROPOSAL: Proposal = Proposal {
+    key: f64::INFINITY,
+    from: NONE,
+    to: NONE,
+};
 
 pub(crate) struct Engine {
     topo: Topology,
@@ -121,6 +124,13 @@ pub(crate) struct Engine {
     /// Vertices whose every collapse was refused; they propose nothing until a collapse
     /// changes their neighbourhood (or a relaxed pass looks at everything once more).
     refused: Vec<bool>,
+    /// Each vertex's proposal as last computed ([`NO_PROPOSAL`] for none), and whether
+    /// a collapse has since changed what it depends on — its quadric, its flags or its
+    /// neighbours (positions never change under endpoint placement). Only dirty
+    /// vertices propose anew at a pass start, so the passes after the first touch only
+    /// the neighbourhoods the previous pass changed.
+    cached: Vec<Proposal>,
+    dirty: Vec<bool>,
     live_triangles: usize,
     mark: Vec<u32>,
     stamp: u32,
@@ -187,14 +197,10 @@ impl Engine {
             quadric[a].add(&q);
             quadric[b].add(&q);
         }
-        let target = quadric
+        let target = topo
+            .position
             .iter()
-            .zip(&topo.position)
-            .map(|(q, &position)| TargetData {
-                position,
-                own_cost: q.eval(position),
-                weight: q.weight,
-            })
+            .map(|&position| TargetData { position })
             .collect();
         Engine {
             fans,
@@ -207,6 +213,8 @@ impl Engine {
             collapsed: Vec::new(),
             locked: vec![false; n],
             refused: vec![false; n],
+            cached: vec![NO_PROPOSAL; n],
+            dirty: vec![true; n],
             live_triangles: topo.triangle_count(),
             mark: vec![0; n],
             stamp: 0,
@@ -436,9 +444,6 @@ impl Engine {
         self.max_key_done = self.max_key_done.max(key);
         let qw = self.quadric[w as usize];
         self.quadric[u as usize].add(&qw);
-        let tu = &mut self.target[u as usize];
-        tu.own_cost = self.quadric[u as usize].eval(tu.position);
-        tu.weight = self.quadric[u as usize].weight;
         self.flags[u as usize] |= self.flags[w as usize];
         self.vertex_remap[w as usize] = u;
         self.collapsed.push(w);
@@ -452,11 +457,16 @@ impl Engine {
         }
         self.live_triangles -= shared;
         self.refused[u as usize] = false;
+        self.dirty[u as usize] = true;
+        self.dirty[w as usize] = true;
         for v in [w, u] {
             for i in 0..self.fans.of(v).len() {
                 let e = self.fans.of(v)[i];
-                self.refused[self.vertex_remap[e.next as usize] as usize] = false;
-                self.refused[self.vertex_remap[e.prev as usize] as usize] = false;
+                for y in [e.next, e.prev] {
+                    let y = self.vertex_remap[y as usize] as usize;
+                    self.refused[y] = false;
+                    self.dirty[y] = true;
+                }
             }
         }
     }
@@ -622,7 +632,12 @@ impl Engine {
                 if self.refused[x as usize] {
                     continue;
                 }
-                if let Some(p) = self.propose(x) {
+                if self.dirty[x as usize] {
+                    self.cached[x as usize] = self.propose(x).unwrap_or(NO_PROPOSAL);
+                    self.dirty[x as usize] = false;
+                }
+                let p = self.cached[x as usize];
+                if p.to != NONE {
                     self.proposals.push(p);
                 }
             }
