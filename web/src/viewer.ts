@@ -144,7 +144,8 @@ export class Viewer {
       this.loading.files = m.files.length;
       this.placeAtSpawn();
       this.setLoading('coarse');
-      const expected = Math.max(1, m.totals.coarse_bytes || m.octree.bytes + m.collision.bytes + (m.files[0]?.bytes ?? 0));
+      // The first walkable view: the coarse bundle, the octree and the collision index.
+      const expected = Math.max(1, m.octree.bytes + m.collision.bytes + (m.files[0]?.bytes ?? 0));
       let got = 0;
       const onBytes = (n: number): void => {
         got += n;
@@ -270,10 +271,9 @@ export class Viewer {
       this.loading.firstViewMs = now;
       this.resolveReady();
     }
-    const busy = q.pending > 0 || q.active > 0;
+    const busy = q.pending > 0 || q.active > 0 || !this.loading.walkable;
     const state = busy ? 'refining' : 'complete';
     if (this.loading.state !== state && this.loading.state !== 'error' && this.coarseReady) {
-      this.loading.progress = busy ? 0.99 : 1;
       this.setLoading(state);
     }
   }
