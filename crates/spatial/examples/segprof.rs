@@ -57,9 +57,15 @@ fn main() {
     let t = Instant::now();
     let mut calls = 0u64;
     let mut hits = 0u64;
+    let walker = meshwalk_spatial::Walker::new(Default::default()).unwrap();
+    let walk = std::env::var("WALK").is_ok();
     while t.elapsed().as_secs_f64() < secs {
         for s in &segs {
-            hits += black_box(index.segment_first_hit(black_box(s))).is_some() as u64;
+            if walk {
+                hits += (black_box(walker.step(&index, s.start, s.delta())) != s.start) as u64;
+            } else {
+                hits += black_box(index.segment_first_hit(black_box(s))).is_some() as u64;
+            }
         }
         calls += segs.len() as u64;
     }

@@ -398,6 +398,43 @@ impl CollisionIndex {
         }
     }
 
+    /// The wall nearest to `p` within `radius`: the distance to its closest point and
+    /// the horizontal unit direction from that point to `p`, for triangles steeper than
+    /// 60° (walls, not floors or ceilings). From the grid's cells around `p` in its
+    /// layer; `None`
+    /// where the grid does not reach (above an incomplete column's cells), `Some(None)`
+    /// when no wall is that near.
+    pub(crate) fn nearest_wall(&self, p: Vec3, radius: f32) -> Option<Option<(f32, Vec3)>> {
+        if self.tris.is_empty() || !p.is_finite() {
+            return Some(None);
+        }
+        let r = Vec3::splat(radius);
+        let (lo, hi) = (p - r, p + r);
+        let mut best: Option<(f32, Vec3)> = None;
+        // The cells of the eye's own layer: a wall's closest point is level with it.
+        let flat = Vec3::new(radius, 0.0, radius);
+        let answered = self.grid.visit_box(p - flat, p + flat, |cell| {
+            for &i in cell {
+                let t = self.tri(i);
+                let (tmin, tmax) = (t.a.min(t.b).min(t.c), t.a.max(t.b).max(t.c));
+                if !(tmin.cmple(hi).all() && tmax.cmpge(lo).all()) {
+                    continue;
+                }
+                let n = t.scaled_normal();
+                if n.y * n.y > 0.25 * n.length_squared() {
+                    continue;
+                }
+                let v = p - t.closest_point(p);
+                let d = v.length();
+                let h = Vec3::new(v.x, 0.0, v.z).normalize_or_zero();
+                if d < radius && h != Vec3::ZERO && best.is_none_or(|(b, _)| d < b) {
+                    best = Some((d, h));
+                }
+            }
+        });
+        answered.then_some(best)
+    }
+
     /// The reference answer: Möller–Trumbore against every triangle, nearest hit with
     /// parameter in `[0, t_max]` along `origin + t · direction`. For tests and benches.
     #[must_use]

@@ -183,8 +183,12 @@ impl Grid {
                         let keep = single || {
                             let min = origin + Vec3::new(x as f32, y as f32, z as f32) * step;
                             let cell_box = Aabb::new(min - margin, min + step + margin);
-                            triangle_aabb_projections_overlap(&tri, &cell_box)
-                                && triangle_intersects_aabb(&tri, &cell_box)
+                            // A corner inside the cell settles it without the SAT.
+                            cell_box.contains_point(tri.a)
+                                || cell_box.contains_point(tri.b)
+                                || cell_box.contains_point(tri.c)
+                                || (triangle_aabb_projections_overlap(&tri, &cell_box)
+                                    && triangle_intersects_aabb(&tri, &cell_box))
                         };
                         if keep {
                             f(c, y - col.base_layer);
@@ -194,7 +198,7 @@ impl Grid {
             }
         };
         // (cell slot, triangle) pairs, then a counting sort into the column records.
-        let mut pairs: Vec<(u32, u32)> = Vec::new();
+        let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(count);
         for (i, b) in boxes.iter().enumerate() {
             for_each_cell(i, b, &mut |c, k| {
                 pairs.push(((c * stride as usize + 2 + k as usize) as u32, i as u32));
@@ -249,6 +253,41 @@ impl Grid {
             .chunks_exact(self.stride as usize)
             .map(|r| Column::unpack(r[0]).layers as usize)
             .sum()
+    }
+
+    /// Calls `visit` with the triangles of each cell overlapping the box `lo ..= hi`
+    /// (clamped to the grid); false, having visited nothing, when part of the box is
+    /// above the cells of an incomplete column (the grid cannot answer there).
+    pub fn visit_box(&self, lo: Vec3, hi: Vec3, mut visit: impl FnMut(&[u32])) -> bool {
+        let a = ((lo - self.origin) * self.inv_size).max(Vec3::ZERO);
+        let b = ((hi - self.origin) * self.inv_size).max(Vec3::ZERO);
+        let (x0, x1) = ((a.x as u32).min(self.nx - 1), (b.x as u32).min(self.nx - 1));
+        let (y0, y1) = ((a.y as u32).min(self.ny - 1), (b.y as u32).min(self.ny - 1));
+        let (z0, z1) = ((a.z as u32).min(self.nz - 1), (b.z as u32).min(self.nz - 1));
+        let stride = self.stride as usize;
+        for pass in 0..2 {
+            for z in z0..=z1 {
+                for x in x0..=x1 {
+                    let c = (z as usize * self.nx as usize + x as usize) * stride;
+                    let rec = &self.table[c..c + stride];
+                    let col = Column::unpack(rec[0]);
+                    if pass == 0 {
+                        if !col.complete && y1 >= col.base_layer + col.layers {
+                            return false;
+                        }
+                        continue;
+                    }
+                    for y in y0..=y1 {
+                        let k = y.wrapping_sub(col.base_layer);
+                        if k < col.layers {
+                            let k = k as usize;
+                            visit(&self.refs[rec[1 + k] as usize..rec[2 + k] as usize]);
+                        }
+                    }
+                }
+            }
+        }
+        true
     }
 
     /// Walks the cells along `origin + t · delta`, `t ∈ [t_enter, t_exit]` (already

@@ -18,9 +18,11 @@
 //! Every piece of the eye's path is a swept segment, so a 100 m frame into a wall ends
 //! in front of it; and when the walk slid, the chord from start to end is checked too
 //! (a slide around a building's corner can make it cut another wall), falling back to
-//! the first straight leg. A wall met at a grazing angle beyond the swept length can end up
-//! closer than r to the eye (never through it); pushing the body out of such walls is
-//! left for later.
+//! the first straight leg. A wall met at a grazing angle can be missed by the sweeps
+//! along the motion and end up nearer than r to the eye (never through it): at the end
+//! of the step the nearest wall within r of the eye (from the grid cells around it)
+//! pushes the eye out to r plus the skin, along a path itself checked (a gap narrower than the
+//! body refuses the move instead).
 
 use meshwalk_geom::{Segment, Vec3};
 use thiserror::Error;
@@ -72,6 +74,9 @@ pub enum WalkerError {
 pub struct Walker {
     options: WalkerOptions,
 }
+
+/// Horizontal directions probed for walls nearer than the radius at the end of a step.
+const CLEARANCE_PROBES: usize = 4;
 
 /// How far above the step height the knee probe runs.
 const KNEE_ABOVE_STEP_M: f32 = 0.02;
@@ -164,12 +169,23 @@ impl Walker {
                 rest - wall * rest.dot(wall)
             };
         }
+        let pos = if pos == eye {
+            pos
+        } else {
+            match self.keep_clear(index, pos) {
+                Some(p) => p,
+                None => return eye,
+            }
+        };
         let end = self.settle(index, eye, pos);
         // A path that slid around a corner can have its chord eye → end cut a wall of
         // another building, which a frame-to-frame renderer (or a replay that
         // interpolates) would show as passing through it: keep only the first,
         // straight leg then.
         if legs > 1 && end != eye && index.is_blocked(eye, end) {
+            let Some(first_leg) = self.keep_clear(index, first_leg) else {
+                return eye;
+            };
             let end = self.settle(index, eye, first_leg);
             if end != eye && index.is_blocked(eye, end) {
                 return eye;
@@ -177,6 +193,65 @@ impl Walker {
             return end;
         }
         end
+    }
+
+    /// Pushes `pos` out of walls nearer than the radius — met at a grazing angle, which
+    /// the sweeps along the motion can miss — found among the triangles of the grid
+    /// cells around the eye ([`CollisionIndex::nearest_wall`]; probes where the grid
+    /// does not reach), moving away from the nearest to the radius plus skin (twice,
+    /// for a corner). `None` when a push would pass
+    /// through something (a gap narrower than the body).
+    fn keep_clear(&self, index: &CollisionIndex, pos: Vec3) -> Option<Vec3> {
+        let o = &self.options;
+        let clearance = o.radius_m + o.skin_m;
+        // Far enough that a wall between two probes, at most π / PROBES off the
+        // nearer one, is still met within the clearance.
+        let reach = clearance / (std::f32::consts::PI / CLEARANCE_PROBES as f32).cos();
+        let knee = Vec3::new(
+            0.0,
+            -(o.eye_height_m - o.step_height_m - KNEE_ABOVE_STEP_M),
+            0.0,
+        );
+        let mut p = pos;
+        for _ in 0..2 {
+            let nearest = match index.nearest_wall(p, o.radius_m) {
+                Some(found) => found,
+                None => self.probe_walls(index, p, reach),
+            };
+            let Some((d, n)) = nearest else {
+                return Some(p);
+            };
+            let pushed = p + n * (clearance - d);
+            if index.is_blocked(p, pushed) || index.is_blocked(p + knee, pushed + knee) {
+                return None;
+            }
+            p = pushed;
+        }
+        Some(p)
+    }
+
+    /// [`Walker::keep_clear`]'s search where the grid does not reach: the nearest wall
+    /// plane met by [`CLEARANCE_PROBES`] horizontal segments of length `reach`.
+    fn probe_walls(&self, index: &CollisionIndex, p: Vec3, reach: f32) -> Option<(f32, Vec3)> {
+        let mut nearest: Option<(f32, Vec3)> = None;
+        for k in 0..CLEARANCE_PROBES {
+            let a = std::f32::consts::TAU * k as f32 / CLEARANCE_PROBES as f32;
+            let dir = Vec3::new(a.cos(), 0.0, a.sin());
+            let Some((t, tri)) = index.first_along(p, dir * reach, false) else {
+                continue;
+            };
+            let normal = index.tri(tri).normal().unwrap_or(Vec3::Y);
+            let mut n = Vec3::new(normal.x, 0.0, normal.z).normalize_or_zero();
+            if n.dot(dir) > 0.0 {
+                n = -n;
+            }
+            // Distance to the wall's plane, horizontally.
+            let d = t * reach * (-dir.dot(n)).max(0.0);
+            if n != Vec3::ZERO && d < self.options.radius_m && nearest.is_none_or(|(w, _)| d < w) {
+                nearest = Some((d, n));
+            }
+        }
+        nearest
     }
 
     /// Puts `pos` (reached from `eye` by free horizontal sweeps) on the ground below it,

@@ -278,3 +278,42 @@ fn no_tunnelling_through_a_city_long() {
         .unwrap_or(200_000);
     tunnelling(&City::generate(20_000, 8), steps, 8);
 }
+
+#[test]
+fn grazing_wall_keeps_the_radius() {
+    // A long wall at 3° to the walk, closing in from the side: the sweeps along +x never
+    // meet it ahead, yet the body must stay r from its plane.
+    //
+    //   z
+    //   ^   ___________-------------   wall, 3° to x
+    //   |  eye --> --> --> -->
+    let mut s = Scene::default();
+    s.floor(200.0);
+    let angle = 3f32.to_radians();
+    let along = Vec3::new(angle.cos(), 0.0, -angle.sin());
+    let a = Vec3::new(-10.0, 0.0, 1.0);
+    let b = a + along * 150.0;
+    let up = Vec3::new(0.0, 3.0, 0.0);
+    s.quad(a, b, b + up, a + up);
+    let index = s.index();
+    let normal = Vec3::new(angle.sin(), 0.0, angle.cos());
+    let distance = |p: Vec3| (p - a).dot(normal).abs();
+    let w = walker();
+    for (start, stride) in [
+        (Vec3::new(-5.0, EYE, 0.3), 0.2f32),
+        (Vec3::new(-5.0, EYE, 0.6), 2.0),
+    ] {
+        let mut p = start;
+        for i in 0..40 {
+            let next = w.step(&index, p, Vec3::new(stride, 0.0, 0.0));
+            assert!(!index.is_blocked(p, next), "step {i} crossed the wall");
+            p = next;
+            assert!(
+                distance(p) >= 0.25 - 1e-4,
+                "step {i}: {p} is {} m from the wall",
+                distance(p)
+            );
+        }
+        assert!(p.x > start.x + 5.0, "still walks along the wall: {p}");
+    }
+}
