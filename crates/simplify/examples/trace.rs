@@ -126,8 +126,10 @@ fn main() {
     ours.sort_by(f64::total_cmp);
     theirs.sort_by(f64::total_cmp);
     let (a, b) = (ours[runs / 2], theirs[runs / 2]);
+    let (c, d) = (ours[0], theirs[0]);
     println!(
-        "{name} {ratio}: meshwalk {a:.2} ms, meshopt {b:.2} ms, ratio {:.2}",
-        a / b
+        "{name} {ratio}: meshwalk {a:.2} ms, meshopt {b:.2} ms, ratio {:.2} (fastest: {c:.2} vs {d:.2}, ratio {:.2})",
+        a / b,
+        c / d
     );
 }

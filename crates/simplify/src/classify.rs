@@ -21,7 +21,7 @@
 //! cost when the surface is flat. Creases need none: the planes of the faces on either
 //! side already pin the crease line.
 
-use meshwalk_geom::DVec3;
+use meshwalk_geom::{DVec3, Vec3};
 
 use crate::weld::{Fans, Topology, NONE};
 
@@ -66,7 +66,7 @@ const FAN_BUFFER: usize = 64;
 pub(crate) fn classify(
     topology: &Topology,
     fans: &Fans,
-    unit_normals: &[DVec3],
+    unit_normals: &[Vec3],
     crease_cos: f64,
 ) -> Classified {
     let mut flags = vec![0u8; topology.position.len()];
@@ -74,44 +74,38 @@ pub(crate) fn classify(
     let mut open = vec![0u8; topology.position.len()];
     let mut constrained = Vec::new();
     let ca = &topology.corner_attribute;
-    let mut next_of = [0u32; FAN_BUFFER];
-    let mut prev_of = [0u32; FAN_BUFFER];
+    let mut next_of: Vec<u32> = Vec::with_capacity(FAN_BUFFER);
+    let mut prev_of: Vec<u32> = Vec::with_capacity(FAN_BUFFER);
     for a in 0..topology.position.len() as u32 {
         let fan = fans.of(a);
-        let buffered = fan.len() <= FAN_BUFFER;
-        if buffered {
-            for (i, e) in fan.iter().enumerate() {
-                next_of[i] = e.next;
-                prev_of[i] = e.prev;
-            }
-        }
-        let neighbours = |i: usize| {
-            if buffered {
-                (next_of[i], prev_of[i])
-            } else {
-                (fan[i].next, fan[i].prev)
-            }
-        };
+        next_of.clear();
+        prev_of.clear();
+        next_of.extend(fan.iter().map(|e| e.next));
+        prev_of.extend(fan.iter().map(|e| e.prev));
         for (i, e) in fan.iter().enumerate() {
             let c = e.corner;
             let t = (c / 3) as usize;
             let (c_b, _) = Topology::others(c);
-            let b = neighbours(i).0;
-            // Other triangles on a–b: (count, the last one's a corner, whether it runs
-            // b → a as consistent winding has it).
-            let mut count = 0;
-            let mut other = NONE;
-            let mut consistent = false;
-            for (j, f) in fan.iter().enumerate() {
-                if j != i {
-                    let (n, p) = neighbours(j);
-                    if p == b || n == b {
-                        count += 1;
-                        other = f.corner;
-                        consistent = p == b;
-                    }
-                }
+            let b = next_of[i];
+            // Other triangles on a–b: those whose previous corner is b run b → a, as
+            // consistent winding has it; those whose next corner is b (other than this
+            // one) run a → b again. One branch-free sweep counts both.
+            let (mut twins, mut repeats) = (0u32, 0u32);
+            let (mut last_twin, mut last_repeat) = (0usize, 0usize);
+            for (j, (&n, &p)) in next_of.iter().zip(&prev_of).enumerate() {
+                let (is_twin, is_repeat) = (p == b, n == b && j != i);
+                twins += u32::from(is_twin);
+                repeats += u32::from(is_repeat);
+                last_twin = if is_twin { j } else { last_twin };
+                last_repeat = if is_repeat { j } else { last_repeat };
             }
+            let count = twins + repeats;
+            let consistent = twins == 1 && repeats == 0;
+            let other = match (twins, repeats) {
+                (1, 0) => fan[last_twin].corner,
+                (0, 1) => fan[last_repeat].corner,
+                _ => NONE,
+            };
             if count == 1 && consistent && a > b {
                 continue;
             }
@@ -128,8 +122,9 @@ pub(crate) fn classify(
                     let seam = ca[c as usize] != ca[other as usize] || ca[c_b] != ca[other_b];
                     let material = topology.material[t] != topology.material[s];
                     let (n_t, n_s) = (unit_normals[t], unit_normals[s]);
-                    let crease =
-                        n_t != DVec3::ZERO && n_s != DVec3::ZERO && n_t.dot(n_s) < crease_cos;
+                    let crease = n_t != Vec3::ZERO
+                        && n_s != Vec3::ZERO
+                        && f64::from(n_t.dot(n_s)) < crease_cos;
                     if consistent && (seam || material) {
                         // The edge's other side, b → a in s, gets its own plane.
                         constrained.push((other_b as u32, false));

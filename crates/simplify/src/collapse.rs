@@ -31,7 +31,7 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-use meshwalk_geom::DVec3;
+use meshwalk_geom::{DVec3, Vec3};
 
 use crate::classify::{classify, face_normal, BORDER, FEATURE, LOCKED};
 use crate::quadric::Quadric;
@@ -161,14 +161,14 @@ impl Engine {
             let length = normal.length();
             if length > 0.0 {
                 let unit = normal / length;
-                unit_normals.push(unit);
+                unit_normals.push(unit.as_vec3());
                 let p0 = topo.position[topo.corner_vertex[3 * t] as usize];
                 let q = Quadric::from_plane(unit, p0, length.sqrt());
                 for k in 0..3 {
                     quadric[topo.corner_vertex[3 * t + k] as usize].add(&q);
                 }
             } else {
-                unit_normals.push(DVec3::ZERO);
+                unit_normals.push(Vec3::ZERO);
             }
         }
         let classified = classify(&topo, &fans, &unit_normals, settings.crease_cos);
@@ -180,7 +180,7 @@ impl Engine {
                 topo.corner_vertex[c_b] as usize,
             );
             let edge = topo.position[b] - topo.position[a];
-            let normal = unit_normals[t];
+            let normal = unit_normals[t].as_dvec3();
             if normal == DVec3::ZERO {
                 continue;
             }
@@ -255,33 +255,45 @@ impl Engine {
     /// further collapse. An interior vertex meets each neighbour as the next corner of
     /// one of its triangles; a border vertex also needs the previous corners.
     fn propose(&self, x: u32) -> Option<Proposal> {
-        let (mut best, mut best_key, mut best_length) = (NONE, f64::INFINITY, f64::INFINITY);
-        if self.flags[x as usize] & LOCKED != 0 {
+        let flags = self.flags[x as usize];
+        if flags & LOCKED != 0 {
             return None;
         }
+        // Candidates are ranked by Q_x(p_y) alone: the normalisation and the feature
+        // weight are the same for every y, so they are applied once, to the winner.
+        let q = &self.quadric[x as usize];
         let px = self.target[x as usize].position;
-        let border = self.flags[x as usize] & BORDER != 0;
-        let fan = self.fans.of(x);
-        for e in fan {
-            let mut consider = |y: u32| {
-                if border && !self.boundary_edge(fan, y) {
-                    return;
+        let (mut best, mut best_sum, mut best_length) = (NONE, f64::INFINITY, f64::INFINITY);
+        let mut consider = |y: u32| {
+            let py = self.target[y as usize].position;
+            let sum = q.eval(py);
+            if sum <= best_sum {
+                let length = px.distance_squared(py);
+                if sum < best_sum || length < best_length {
+                    (best, best_sum, best_length) = (y, sum, length);
                 }
-                let (key, _) = self.cost(x, y);
-                if key <= best_key {
-                    let length = px.distance_squared(self.target[y as usize].position);
-                    if key < best_key || length < best_length {
-                        (best, best_key, best_length) = (y, key, length);
+            }
+        };
+        let fan = self.fans.of(x);
+        if flags & BORDER == 0 {
+            for e in fan {
+                consider(e.next);
+            }
+        } else {
+            for e in fan {
+                for y in [e.next, e.prev] {
+                    if self.boundary_edge(fan, y) {
+                        consider(y);
                     }
                 }
-            };
-            consider(e.next);
-            if border {
-                consider(e.prev);
             }
         }
-        (best != NONE && best_key.is_finite()).then_some(Proposal {
-            key: best_key,
+        if best == NONE {
+            return None;
+        }
+        let (key, _) = self.cost(x, best);
+        key.is_finite().then_some(Proposal {
+            key,
             from: x,
             to: best,
         })
