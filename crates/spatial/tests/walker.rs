@@ -208,11 +208,54 @@ fn walking_off_the_world_is_refused() {
     assert_eq!(p, Vec3::new(4.0, EYE, 0.0));
 }
 
-fn tunnelling(city: &City, steps: usize, seed: u64) {
-    let index = CollisionIndex::build(&city.inputs(), &CollisionOptions::default()).unwrap();
+/// What a tunnelling run saw.
+#[derive(Debug, Default)]
+struct Tally {
+    moved: usize,
+    refused: usize,
+}
+
+/// `steps` random steps (random direction, length log-uniform from 1 cm to 100 m),
+/// from a fresh `spawn` point every 100 steps; each step's chord checked against brute
+/// force (no wall or floor crossed) and its end by `check_end`.
+fn tunnel(
+    index: &CollisionIndex,
+    steps: usize,
+    seed: u64,
+    mut spawn: impl FnMut(&mut Rng) -> Vec3,
+    check_end: impl Fn(Vec3) -> Result<(), String>,
+) -> Tally {
     let w = walker();
-    let b = city.aabb();
     let mut rng = Rng::new(seed);
+    let mut p = spawn(&mut rng);
+    let mut tally = Tally::default();
+    for i in 0..steps {
+        if i % 100 == 0 {
+            p = spawn(&mut rng);
+        }
+        let angle = rng.range(0.0, std::f32::consts::TAU);
+        let length = 0.01 * 10f32.powf(4.0 * rng.unit());
+        let next = w.step(index, p, Vec3::new(angle.cos(), 0.0, angle.sin()) * length);
+        assert!(
+            index.brute_force_first_hit(p, next - p, 1.0).is_none(),
+            "step {i} went through a wall or floor: {p} -> {next}"
+        );
+        if let Err(e) = check_end(next) {
+            panic!("step {i} {p} -> {next}: {e}");
+        }
+        if next == p {
+            tally.refused += 1;
+        } else {
+            tally.moved += 1;
+        }
+        p = next;
+    }
+    tally
+}
+
+fn tunnelling(city: &City, steps: usize, seed: u64) -> Tally {
+    let index = CollisionIndex::build(&city.inputs(), &CollisionOptions::default()).unwrap();
+    let b = city.aabb();
     let street = |rng: &mut Rng| loop {
         let p = Vec3::new(
             rng.range(b.min.x + 1.0, b.max.x - 1.0),
@@ -230,36 +273,86 @@ fn tunnelling(city: &City, steps: usize, seed: u64) {
             return p;
         }
     };
-    let mut p = street(&mut rng);
-    let (mut moved, mut refused) = (0usize, 0usize);
-    for i in 0..steps {
-        if i % 100 == 0 {
-            p = street(&mut rng);
+    let tally = tunnel(&index, steps, seed, street, |next| {
+        if city.inside_building(next) {
+            return Err("ended inside a building".into());
         }
-        let angle = rng.range(0.0, std::f32::consts::TAU);
-        // Lengths log-uniform from 1 cm to 100 m.
-        let length = 0.01 * 10f32.powf(4.0 * rng.unit());
-        let next = w.step(&index, p, Vec3::new(angle.cos(), 0.0, angle.sin()) * length);
-        assert!(
-            index.brute_force_first_hit(p, next - p, 1.0).is_none(),
-            "step {i} went through a wall: {p} -> {next}"
-        );
-        assert!(
-            !city.inside_building(next),
-            "step {i} ended inside a building: {next}"
-        );
-        assert!(
-            (next.y - EYE).abs() < 1e-3,
-            "step {i} left the ground: {next}"
-        );
-        if next == p {
-            refused += 1;
-        } else {
-            moved += 1;
+        if (next.y - EYE).abs() >= 1e-3 {
+            return Err("left the ground".into());
         }
-        p = next;
-    }
-    assert!(moved > refused, "{moved} moved, {refused} refused");
+        Ok(())
+    });
+    assert!(tally.moved > tally.refused, "{tally:?}");
+    tally
+}
+
+/// ../shared/models/collision-world.glb as collision input, or `None` (with a note)
+/// where the shared models are absent.
+fn collision_world() -> Option<CollisionIndex> {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/models/collision-world.glb"
+    );
+    let scene = match meshwalk_io::load(std::path::Path::new(path), &Default::default()) {
+        Ok(loaded) => loaded.scene,
+        Err(e) => {
+            eprintln!("skipping: {path} does not load ({e})");
+            return None;
+        }
+    };
+    let positions: Vec<Vec<Vec3>> = scene
+        .objects
+        .iter()
+        .map(|o| o.world_positions().collect())
+        .collect();
+    let inputs: Vec<MeshInput> = scene
+        .objects
+        .iter()
+        .zip(&positions)
+        .map(|(o, p)| MeshInput {
+            positions: p,
+            indices: &o.mesh.indices,
+        })
+        .collect();
+    Some(CollisionIndex::build(&inputs, &CollisionOptions::default()).unwrap())
+}
+
+/// Random steps over collision-world.glb from standing points (a floor under the feet,
+/// headroom, no wall within the radius); every end must stand on a floor exactly H_p
+/// below the eye (brute force), so nothing ends inside or under a floor.
+fn tunnelling_world(index: &CollisionIndex, steps: usize, seed: u64) -> Tally {
+    let b = index.bounds();
+    let stand = |rng: &mut Rng| loop {
+        let x = rng.range(b.min.x, b.max.x);
+        let z = rng.range(b.min.z, b.max.z);
+        let top = Vec3::new(x, b.max.y, z);
+        let Some(floor) =
+            index.segment_first_hit(&meshwalk_geom::Segment::new(top, Vec3::new(x, b.min.y, z)))
+        else {
+            continue;
+        };
+        if floor.normal.y < 0.7 {
+            continue;
+        }
+        let p = floor.point + Vec3::new(0.0, EYE, 0.0);
+        let clear = (0..8).all(|k| {
+            let a = k as f32 * std::f32::consts::TAU / 8.0;
+            let d = Vec3::new(a.cos(), 0.0, a.sin()) * 0.3;
+            !index.is_blocked(p, p + d) && !index.is_blocked(p - Vec3::Y, p - Vec3::Y + d)
+        });
+        if clear && !index.is_blocked(floor.point + Vec3::Y * 0.05, p + Vec3::Y * 0.05) {
+            return p;
+        }
+    };
+    let tally = tunnel(index, steps, seed, stand, |next| {
+        let below = index.brute_force_first_hit(next, Vec3::NEG_Y, EYE + 0.01);
+        match below {
+            Some(h) if (h.distance - EYE).abs() < 1e-3 => Ok(()),
+            other => Err(format!("not standing on a floor: {other:?}")),
+        }
+    });
+    assert!(tally.moved > tally.refused, "{tally:?}");
+    tally
 }
 
 #[test]
@@ -267,16 +360,42 @@ fn no_tunnelling_through_a_city() {
     tunnelling(&City::generate(3000, 7), 3000, 7);
 }
 
-/// The full-size run: `MESHWALK_TUNNEL_STEPS=1000000 cargo test --release
-/// -p meshwalk-spatial --test walker -- --ignored`.
+#[test]
+fn no_tunnelling_through_collision_world() {
+    if let Some(index) = collision_world() {
+        tunnelling_world(&index, 2000, 11);
+    }
+}
+
+/// The full-size run, 1,000,000 steps each through a 20k-triangle city and
+/// collision-world.glb: `cargo test --release -p meshwalk-spatial --test walker --
+/// --ignored --nocapture` (`MESHWALK_TUNNEL_STEPS` to change the count).
 #[test]
 #[ignore = "long; run in release"]
-fn no_tunnelling_through_a_city_long() {
+fn no_tunnelling_long() {
     let steps = std::env::var("MESHWALK_TUNNEL_STEPS")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(200_000);
-    tunnelling(&City::generate(20_000, 8), steps, 8);
+        .unwrap_or(1_000_000);
+    let t = std::time::Instant::now();
+    let city = tunnelling(&City::generate(20_000, 8), steps, 8);
+    eprintln!(
+        "city (20k triangles): {steps} steps, {} moved, {} refused, 0 crossings, {:.1} s",
+        city.moved,
+        city.refused,
+        t.elapsed().as_secs_f64()
+    );
+    let t = std::time::Instant::now();
+    if let Some(index) = collision_world() {
+        let world = tunnelling_world(&index, steps, 9);
+        eprintln!(
+            "collision-world ({} triangles): {steps} steps, {} moved, {} refused, 0 crossings, {:.1} s",
+            index.triangle_count(),
+            world.moved,
+            world.refused,
+            t.elapsed().as_secs_f64()
+        );
+    }
 }
 
 #[test]
