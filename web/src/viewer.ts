@@ -158,7 +158,15 @@ export class Viewer {
       const c = await SpatialCore.create();
       // The blobs go straight into the core's memory; the octree (a few kB) first.
       await c.fetchBlob(url(m.octree.file), 0, m.octree.bytes, onBytes);
-      const collision = c.fetchBlob(url(m.collision.file), 1, m.collision.bytes, onBytes);
+      // Walking starts when the collision index is in, whenever that is.
+      c.fetchBlob(url(m.collision.file), 1, m.collision.bytes, onBytes).then(
+        () => {
+          this.loading.walkable = true;
+          c.step(this.eye, 0, 0); // onto the ground below the spawn point
+          this.events.loading(this.loading);
+        },
+        (e: unknown) => this.fail(`collision index: ${String(e)}`),
+      );
       const { boxes, counts, errors } = objectTables(m);
       c.setObjects(boxes, counts, errors);
       c.setWalker(m.eye_height_m, 0.25, 0.35, 50);
@@ -167,14 +175,6 @@ export class Viewer {
       await this.adoptBytes(0, await coarse);
       this.queue.markLoaded(0);
       this.coarseReady = true;
-      collision.then(
-        () => {
-          this.loading.walkable = true;
-          this.settle();
-          this.events.loading(this.loading);
-        },
-        (e: unknown) => this.fail(`collision index: ${String(e)}`),
-      );
     } catch (e) {
       this.fail(e instanceof Error ? e.message : String(e));
     }
