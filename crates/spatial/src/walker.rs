@@ -75,8 +75,10 @@ pub struct Walker {
     options: WalkerOptions,
 }
 
-/// Horizontal directions probed for walls nearer than the radius at the end of a step.
-const CLEARANCE_PROBES: usize = 4;
+/// Horizontal directions probed for walls nearer than the radius at the end of a step,
+/// where the grid does not reach. Constants, not sines and cosines, so that a replay
+/// gives the same bits wherever the platform's libm differs.
+const CLEARANCE_PROBES: [Vec3; 4] = [Vec3::X, Vec3::Z, Vec3::NEG_X, Vec3::NEG_Z];
 
 /// How far above the step height the knee probe runs.
 const KNEE_ABOVE_STEP_M: f32 = 0.02;
@@ -195,6 +197,30 @@ impl Walker {
         end
     }
 
+    /// Replays recorded input: from `start` at time `start_time_s`, each `(time_s,
+    /// velocity)` is a frame at `time_s` whose desired motion is `velocity` (m/s,
+    /// horizontal) times the time since the previous frame. Calls `on_step` with each
+    /// frame's eye and returns the last. Deterministic: f32 arithmetic in a fixed order
+    /// and no libm, so a replay gives the same bits on every platform (the issue's
+    /// walk replay, item 8).
+    pub fn replay(
+        &self,
+        index: &CollisionIndex,
+        start: Vec3,
+        start_time_s: f32,
+        inputs: &[(f32, Vec3)],
+        mut on_step: impl FnMut(Vec3),
+    ) -> Vec3 {
+        let (mut eye, mut time) = (start, start_time_s);
+        for &(t, velocity) in inputs {
+            let dt = t - time;
+            time = t;
+            eye = self.step(index, eye, velocity * dt);
+            on_step(eye);
+        }
+        eye
+    }
+
     /// Pushes `pos` out of walls nearer than the radius — met at a grazing angle, which
     /// the sweeps along the motion can miss — found among the triangles of the grid
     /// cells around the eye ([`CollisionIndex::nearest_wall`]; probes where the grid
@@ -204,9 +230,9 @@ impl Walker {
     fn keep_clear(&self, index: &CollisionIndex, pos: Vec3) -> Option<Vec3> {
         let o = &self.options;
         let clearance = o.radius_m + o.skin_m;
-        // Far enough that a wall between two probes, at most π / PROBES off the
-        // nearer one, is still met within the clearance.
-        let reach = clearance / (std::f32::consts::PI / CLEARANCE_PROBES as f32).cos();
+        // Far enough that a wall between two probes, at most 45° off the nearer one,
+        // is still met within the clearance.
+        let reach = clearance * std::f32::consts::SQRT_2;
         let knee = Vec3::new(
             0.0,
             -(o.eye_height_m - o.step_height_m - KNEE_ABOVE_STEP_M),
@@ -231,12 +257,10 @@ impl Walker {
     }
 
     /// [`Walker::keep_clear`]'s search where the grid does not reach: the nearest wall
-    /// plane met by [`CLEARANCE_PROBES`] horizontal segments of length `reach`.
+    /// plane met by the [`CLEARANCE_PROBES`] horizontal segments of length `reach`.
     fn probe_walls(&self, index: &CollisionIndex, p: Vec3, reach: f32) -> Option<(f32, Vec3)> {
         let mut nearest: Option<(f32, Vec3)> = None;
-        for k in 0..CLEARANCE_PROBES {
-            let a = std::f32::consts::TAU * k as f32 / CLEARANCE_PROBES as f32;
-            let dir = Vec3::new(a.cos(), 0.0, a.sin());
+        for dir in CLEARANCE_PROBES {
             let Some((t, tri)) = index.first_along(p, dir * reach, false) else {
                 continue;
             };

@@ -436,3 +436,135 @@ fn grazing_wall_keeps_the_radius() {
         assert!(p.x > start.x + 5.0, "still walks along the wall: {p}");
     }
 }
+
+/// The scenes the walk traces name.
+fn trace_scene(name: &str) -> CollisionIndex {
+    let mut s = Scene::default();
+    match name {
+        // A wall x = 5, 10 cm thick, 100 m long.
+        "wall" => {
+            s.floor(200.0);
+            s.solid(Vec3::new(5.0, 0.0, -50.0), Vec3::new(5.1, 3.0, 50.0));
+        }
+        // The concave corner of walls x = 2 and z = 2.
+        "corner" => {
+            s.floor(50.0);
+            s.solid(Vec3::new(2.0, 0.0, -10.0), Vec3::new(2.2, 3.0, 2.2));
+            s.solid(Vec3::new(-10.0, 0.0, 2.0), Vec3::new(2.2, 3.0, 2.2));
+        }
+        // Ten 18 cm steps up along +x from x = 1 to a landing at 1.8 m, then a 60 cm ledge.
+        "stairs" => {
+            s.floor(50.0);
+            for i in 0..10 {
+                let x = 1.0 + 0.3 * i as f32;
+                s.solid(
+                    Vec3::new(x, 0.0, -2.0),
+                    Vec3::new(x + 0.3, 0.18 * (i + 1) as f32, 2.0),
+                );
+            }
+            s.solid(Vec3::new(4.0, 0.0, -2.0), Vec3::new(6.0, 1.8, 2.0));
+            s.solid(Vec3::new(6.0, 0.0, -2.0), Vec3::new(7.0, 2.4, 2.0));
+        }
+        other => panic!("unknown trace scene {other}"),
+    }
+    s.index()
+}
+
+/// A walk trace: `scene NAME`, `start X Y Z T`, `input T VX VZ` lines (a frame at time
+/// T s whose input velocity, m/s, was held since the previous frame) and `end X Y Z`,
+/// the eye after the last frame — compared bit for bit (f32 decimals as Rust prints
+/// them, which read back to the same bits). `#` starts a comment.
+struct Trace {
+    scene: String,
+    start: Vec3,
+    start_time: f32,
+    inputs: Vec<(f32, Vec3)>,
+    end: Option<Vec3>,
+}
+
+fn parse_trace(text: &str) -> Trace {
+    let mut trace = Trace {
+        scene: String::new(),
+        start: Vec3::ZERO,
+        start_time: 0.0,
+        inputs: Vec::new(),
+        end: None,
+    };
+    for line in text.lines() {
+        let line = line.split('#').next().unwrap().trim();
+        let mut words = line.split_whitespace();
+        let Some(key) = words.next() else { continue };
+        if key == "scene" {
+            trace.scene = words.collect::<Vec<_>>().join(" ");
+            continue;
+        }
+        let nums: Vec<f32> = words.map(|w| w.parse().unwrap()).collect();
+        match (key, nums.as_slice()) {
+            ("start", &[x, y, z, t]) => {
+                trace.start = Vec3::new(x, y, z);
+                trace.start_time = t;
+            }
+            ("input", &[t, vx, vz]) => trace.inputs.push((t, Vec3::new(vx, 0.0, vz))),
+            ("end", &[x, y, z]) => trace.end = Some(Vec3::new(x, y, z)),
+            _ => panic!("bad trace line {line:?}"),
+        }
+    }
+    trace
+}
+
+/// Replays every trace in tests/traces/ and checks its end bit for bit (and that no
+/// frame crossed a wall). `MESHWALK_BLESS_TRACES=1` rewrites the `end` lines instead,
+/// after a deliberate change to the walker.
+#[test]
+fn walk_replays_match_their_traces() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/traces");
+    let bless = std::env::var_os("MESHWALK_BLESS_TRACES").is_some();
+    let mut names: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "trace"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 3, "{names:?}");
+    let w = walker();
+    for path in names {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let trace = parse_trace(&text);
+        let index = trace_scene(&trace.scene);
+        let mut previous = trace.start;
+        let end = w.replay(
+            &index,
+            trace.start,
+            trace.start_time,
+            &trace.inputs,
+            |eye| {
+                assert!(
+                    !index.is_blocked(previous, eye),
+                    "{}: {previous} -> {eye} crossed a wall",
+                    path.display()
+                );
+                previous = eye;
+            },
+        );
+        // The same replay twice gives the same bits.
+        assert_eq!(
+            w.replay(&index, trace.start, trace.start_time, &trace.inputs, |_| {})
+                .to_array()
+                .map(f32::to_bits),
+            end.to_array().map(f32::to_bits)
+        );
+        if bless {
+            let kept: Vec<&str> = text.lines().filter(|l| !l.starts_with("end")).collect();
+            let out = format!("{}\nend {} {} {}\n", kept.join("\n"), end.x, end.y, end.z);
+            std::fs::write(&path, out).unwrap();
+            continue;
+        }
+        let want = trace.end.expect("trace has an end line");
+        assert_eq!(
+            end.to_array().map(f32::to_bits),
+            want.to_array().map(f32::to_bits),
+            "{}: replay ends at {end}, trace says {want}",
+            path.display()
+        );
+    }
+}
