@@ -104,19 +104,24 @@ export interface Phone {
   close(): Promise<void>;
 }
 
-export async function launchPhone(options: { geolocation?: boolean; benchmark?: boolean } = {}): Promise<Phone> {
+/** A phone (or with `desktop`, a 1280×720 mouse-and-keyboard window). */
+export async function launchPhone(options: { geolocation?: boolean; benchmark?: boolean; desktop?: boolean } = {}): Promise<Phone> {
   const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'meshwalk-chromium-'));
   const context = await chromium.launchPersistentContext(profile, {
     executablePath: CHROMIUM,
     headless: true,
     // The benchmark measures frame time: frames are not held to the display's rate.
     args: options.benchmark ? [...CHROMIUM_ARGS, '--disable-gpu-vsync', '--disable-frame-rate-limit'] : CHROMIUM_ARGS,
-    viewport: { width: PHONE.width, height: PHONE.height },
-    deviceScaleFactor: PHONE.deviceScaleFactor,
-    hasTouch: true,
-    isMobile: true,
-    userAgent:
-      'Mozilla/5.0 (Linux; Android 14; Pixel 8) AppleWebKit/537.36 (KHTML, like Gecko) Chrome/156.0 Mobile Safari/537.36',
+    ...(options.desktop
+      ? { viewport: { width: 1280, height: 720 }, deviceScaleFactor: 1, hasTouch: false, isMobile: false }
+      : {
+          viewport: { width: PHONE.width, height: PHONE.height },
+          deviceScaleFactor: PHONE.deviceScaleFactor,
+          hasTouch: true,
+          isMobile: true,
+          userAgent:
+            'Mozilla/5.0 (Linux; Android 14; Pixel 8) AppleWebKit/537.36 (KHTML, like Gecko) Chrome/156.0 Mobile Safari/537.36',
+        }),
     ...(options.geolocation ? { geolocation: { latitude: GEO.latitude_deg, longitude: GEO.longitude_deg, accuracy: 5 } } : {}),
   });
   const page = context.pages()[0] ?? (await context.newPage());

@@ -183,6 +183,41 @@ describe('phone viewer', () => {
     await phone.page.waitForFunction(() => (document.getElementById('view') as HTMLCanvasElement).width === window.innerWidth);
   });
 
+  it('on a desktop, W walks forward and a long click names the Library', async () => {
+    const desktop = await launchPhone({ desktop: true });
+    try {
+      await openViewer(desktop, url, '?dpr=1');
+      await desktop.page.evaluate(() => window.meshwalk!.setPosition(10, 0, { headingDeg: 270 }));
+      const before = await desktop.page.evaluate(() => window.meshwalk!.position as V3);
+      await desktop.page.keyboard.down('KeyW');
+      await sleep(1000);
+      await desktop.page.keyboard.up('KeyW');
+      await sleep(300);
+      const after = await desktop.page.evaluate(() => window.meshwalk!.position as V3);
+      expect(before[0] - after[0]).toBeGreaterThan(1); // heading 270 is −X
+      const [cx, cy] = [640, 360];
+      await desktop.page.mouse.move(cx, cy);
+      await desktop.page.mouse.down();
+      await sleep(800);
+      await desktop.page.mouse.up();
+      await desktop.page.waitForFunction(() => window.meshwalk!.label?.name === 'Library', null, { timeout: 5000 });
+      // A mouse drag turns the view and does not walk.
+      const h0 = await desktop.page.evaluate(() => window.meshwalk!.heading);
+      const p0 = await desktop.page.evaluate(() => window.meshwalk!.position as V3);
+      await desktop.page.mouse.move(cx, cy);
+      await desktop.page.mouse.down();
+      await desktop.page.mouse.move(cx + 200, cy, { steps: 8 });
+      await desktop.page.mouse.up();
+      await sleep(200);
+      expect(await desktop.page.evaluate(() => window.meshwalk!.heading)).not.toBeCloseTo(h0, 1);
+      const p1 = await desktop.page.evaluate(() => window.meshwalk!.position as V3);
+      expect(Math.hypot(p1[0] - p0[0], p1[2] - p0[2])).toBeLessThan(0.01);
+      expect(desktop.errors).toEqual([]);
+    } finally {
+      await desktop.close();
+    }
+  });
+
   it('keeps working through a WebGL context loss', async () => {
     await phone.page.evaluate(() => {
       const gl = (document.getElementById('view') as HTMLCanvasElement).getContext('webgl2')!;
