@@ -14,7 +14,7 @@ const VERSION: u32 = 2;
 impl CollisionIndex {
     /// The blob: `"MWCI"`, version 2, bounds, H_r; vertex positions (3 × f32);
     /// triangles (3 × u32 vertex indices) and their input ids; object starts; BVH nodes
-    /// (bounds, first, count); the grid (origin, cell width, cell height, nx, nz, ny, stride, `nx · nz ·
+    /// (bounds, first, count); the grid (origin, cell width, cell height, nx, nz, ny, wide, stride, `nx · nz ·
     /// stride` column-record words, triangle references). All little-endian, u32
     /// counts before each array.
     #[must_use]
@@ -52,6 +52,7 @@ impl CollisionIndex {
         w.u32(g.nx);
         w.u32(g.nz);
         w.u32(g.ny);
+        w.u32(g.wide as u32);
         w.u32(g.stride);
         for &word in &g.table {
             w.u32(word);
@@ -127,7 +128,12 @@ impl CollisionIndex {
         let origin: Vec3 = r.vec3()?;
         let cell = r.f32()?;
         let layer = r.f32()?;
-        let (nx, nz, ny, stride) = (r.u32()?, r.u32()?, r.u32()?, r.u32()?);
+        let (nx, nz, ny) = (r.u32()?, r.u32()?, r.u32()?);
+        let (wide, stride) = (r.u32()?, r.u32()?);
+        if wide > 1 {
+            return corrupt("grid layout flag");
+        }
+        let wide = wide == 1;
         if cell <= 0.0 || layer <= 0.0 || nx == 0 || nz == 0 || ny == 0 || ny >= MAX_LAYERS {
             return corrupt("grid dimensions");
         }
@@ -161,23 +167,39 @@ impl CollisionIndex {
             refs.push(r.u32()?);
         }
         r.finish()?;
-        for rec in table.chunks_exact(stride as usize) {
+        let layer_capacity = if wide { stride - 2 } else { 2 * (stride - 2) };
+        let grid = Grid {
+            origin,
+            cell,
+            layer,
+            inv_size: Vec3::new(cell, layer, cell).recip(),
+            nx,
+            nz,
+            ny,
+            wide,
+            stride,
+            table,
+            refs,
+        };
+        for rec in grid.table.chunks_exact(stride as usize) {
             let col = Column::unpack(rec[0]);
             if col.pack() != rec[0]
-                || col.layers + 2 > stride
+                || col.layers > layer_capacity
                 || col.base_layer + col.layers > ny
                 || (col.layers == 0 && !col.complete)
             {
                 return corrupt("grid column");
             }
-            let offsets = &rec[1..];
-            if offsets.windows(2).any(|w| w[0] > w[1])
-                || offsets.last().is_some_and(|&e| e as usize > refs.len())
-            {
-                return corrupt("grid cell offsets");
+            let mut end = rec[1] as usize;
+            for k in 0..col.layers as usize {
+                let range = grid.cell_range(rec, k);
+                if range.start != end || range.end < range.start || range.end > grid.refs.len() {
+                    return corrupt("grid cell offsets");
+                }
+                end = range.end;
             }
         }
-        if refs.iter().any(|&t| t as usize >= n) {
+        if grid.refs.iter().any(|&t| t as usize >= n) {
             return corrupt("cell references a missing triangle");
         }
         Ok(CollisionIndex {
@@ -188,18 +210,7 @@ impl CollisionIndex {
             tri_ids,
             object_starts,
             bvh,
-            grid: Grid {
-                origin,
-                cell,
-                layer,
-                inv_size: Vec3::new(cell, layer, cell).recip(),
-                nx,
-                nz,
-                ny,
-                stride,
-                table,
-                refs,
-            },
+            grid,
         })
     }
 }

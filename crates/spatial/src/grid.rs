@@ -18,9 +18,11 @@
 //!
 //! One fixed-size record of `stride` u32 per column, so that finding a cell's triangles
 //! costs one memory access before the triangle references themselves: a header
-//! (`base_layer | layers << 20 | complete << 31`) and `layers + 1` offsets into `refs`
-//! (cell `k` of the column holds `refs[rec[1 + k] .. rec[2 + k]]`); `stride` is the
-//! most layers any column has, plus two.
+//! (`base_layer | layers << 20 | complete << 31`), the column's first offset into
+//! `refs`, then the end of each layer's references relative to it as u16, two to a
+//! word (layers past the column's own repeat its end). A grid where some column holds
+//! 2^16 references or more is *wide*: u32 absolute ends, cell `k` holding
+//! `refs[rec[1 + k] .. rec[2 + k]]`.
 
 use meshwalk_geom::{
     triangle_aabb_projections_overlap, triangle_intersects_aabb, Aabb, Triangle, Vec3,
@@ -72,7 +74,9 @@ pub(crate) struct Grid {
     pub nz: u32,
     /// Layers from `origin.y` to the top of the scene.
     pub ny: u32,
-    /// u32 per column record: header and `layers + 1` offsets, padded.
+    /// Column records hold u32 offsets (else u16 ones relative to the column's start).
+    pub wide: bool,
+    /// u32 per column record.
     pub stride: u32,
     /// `nx · nz` column records, row by row in z.
     pub table: Vec<u32>,
@@ -158,9 +162,6 @@ impl Grid {
             });
         }
         drop((ground, top));
-        let stride = most + 2;
-        // Count, then fill: each triangle's cells twice (the SAT test is repeated
-        // rather than a (cell, triangle) pair list stored).
         let step = Vec3::new(cell, layer, cell);
         let margin = step * CELL_MARGIN;
         let for_each_cell = |i: usize, b: &Aabb, f: &mut dyn FnMut(usize, u32)| {
@@ -197,41 +198,51 @@ impl Grid {
                 }
             }
         };
-        // (cell slot, triangle) pairs, then a counting sort into the column records.
+        // (cell, triangle) pairs — cell as column · most + layer — then a counting sort.
+        let most_us = most.max(1) as usize;
         let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(count);
         for (i, b) in boxes.iter().enumerate() {
             for_each_cell(i, b, &mut |c, k| {
-                pairs.push(((c * stride as usize + 2 + k as usize) as u32, i as u32));
+                pairs.push(((c * most_us + k as usize) as u32, i as u32));
             });
         }
         drop(boxes);
-        let mut table = vec![0u32; ncols * stride as usize];
-        for &(slot, _) in &pairs {
-            table[slot as usize] += 1;
+        let mut starts = vec![0u32; ncols * most_us + 1];
+        for &(cell, _) in &pairs {
+            starts[cell as usize + 1] += 1;
         }
-        // Prefix sums into offsets: record c's offsets are table[c·stride + 1 ..].
-        let mut total = 0u32;
-        for (c, col) in columns.iter().enumerate() {
-            let rec = &mut table[c * stride as usize..(c + 1) * stride as usize];
-            rec[0] = col.pack();
-            rec[1] = total;
-            for k in 0..col.layers as usize {
-                total += rec[2 + k];
-                rec[2 + k] = total;
-            }
-            // Padding repeats the end, so every record's offsets are non-decreasing.
-            for k in col.layers as usize..rec.len() - 2 {
-                rec[2 + k] = total;
-            }
+        for i in 1..starts.len() {
+            starts[i] += starts[i - 1];
         }
-        // Fill each cell from its start upwards (a cursor per slot: the slot before a
-        // cell's end slot holds its start).
+        let total = starts[ncols * most_us];
         let mut refs = vec![0u32; total as usize];
-        let mut cursor = table.clone();
-        for &(slot, t) in &pairs {
-            let at = &mut cursor[slot as usize - 1];
+        let mut cursor = starts.clone();
+        for &(cell, t) in &pairs {
+            let at = &mut cursor[cell as usize];
             refs[*at as usize] = t;
             *at += 1;
+        }
+        drop((pairs, cursor));
+        // Column records: narrow (u16 ends relative to the column's start, two to a
+        // word) unless some column holds 2^16 references or more.
+        let wide = (0..ncols).any(|c| starts[(c + 1) * most_us] - starts[c * most_us] > 0xffff);
+        let stride = if wide { most + 2 } else { 2 + most.div_ceil(2) };
+        let mut table = vec![0u32; ncols * stride as usize];
+        for (c, col) in columns.iter().enumerate() {
+            let rec = &mut table[c * stride as usize..(c + 1) * stride as usize];
+            let first = starts[c * most_us];
+            rec[0] = col.pack();
+            rec[1] = first;
+            for k in 0..most as usize {
+                // Layers past the column's own repeat its end.
+                let end = starts[c * most_us + k.min(col.layers.max(1) as usize - 1) + 1];
+                let end = if col.layers == 0 { first } else { end };
+                if wide {
+                    rec[2 + k] = end;
+                } else {
+                    rec[2 + k / 2] |= (end - first) << (16 * (k % 2));
+                }
+            }
         }
         Grid {
             origin,
@@ -241,9 +252,23 @@ impl Grid {
             nx,
             nz,
             ny,
+            wide,
             stride,
             table,
             refs,
+        }
+    }
+
+    /// The references of layer `k` (< its layer count) of the column record `rec`.
+    #[inline]
+    pub fn cell_range(&self, rec: &[u32], k: usize) -> std::ops::Range<usize> {
+        if self.wide {
+            rec[1 + k] as usize..rec[2 + k] as usize
+        } else {
+            let first = rec[1] as usize;
+            let end = |k: usize| ((rec[2 + k / 2] >> (16 * (k % 2))) & 0xffff) as usize;
+            let begin = if k == 0 { 0 } else { end(k - 1) };
+            first + begin..first + end(k)
         }
     }
 
@@ -281,7 +306,7 @@ impl Grid {
                         let k = y.wrapping_sub(col.base_layer);
                         if k < col.layers {
                             let k = k as usize;
-                            visit(&self.refs[rec[1 + k] as usize..rec[2 + k] as usize]);
+                            visit(&self.refs[self.cell_range(rec, k as usize)]);
                         }
                     }
                 }
@@ -324,7 +349,7 @@ impl Grid {
             let k = y.wrapping_sub(col.base_layer);
             if k < col.layers {
                 let k = k as usize;
-                Ok(&self.refs[rec[1 + k] as usize..rec[2 + k] as usize])
+                Ok(&self.refs[self.cell_range(rec, k)])
             } else if !col.complete && y >= col.base_layer + col.layers {
                 Err(())
             } else {
