@@ -306,7 +306,7 @@ impl Grid {
                         let k = y.wrapping_sub(col.base_layer);
                         if k < col.layers {
                             let k = k as usize;
-                            visit(&self.refs[self.cell_range(rec, k as usize)]);
+                            visit(&self.refs[self.cell_range(rec, k)]);
                         }
                     }
                 }
