@@ -91,6 +91,34 @@ pub(crate) enum GridWalk {
     LeftBand,
 }
 
+/// Exact overlap (touching counts, rounding errs towards overlap) of a box and a
+/// triangle lying in the plane `axis` = constant, when their projections on the three
+/// axes overlap: what separating axes remain are the triangle's edge normals in that
+/// plane.
+fn flat_triangle_overlaps(tri: &Triangle, axis: usize, b: &Aabb) -> bool {
+    let (i, j) = match axis {
+        0 => (1, 2),
+        1 => (2, 0),
+        _ => (0, 1),
+    };
+    let c = b.center();
+    let h = (b.max - b.min) * 0.5;
+    let v = [tri.a, tri.b, tri.c].map(|p| (p[i] - c[i], p[j] - c[j]));
+    for k in 0..3 {
+        let (p, q) = (v[k], v[(k + 1) % 3]);
+        let n = (q.1 - p.1, p.0 - q.0);
+        let r = h[i] * n.0.abs() + h[j] * n.1.abs();
+        let d = v.map(|w| w.0 * n.0 + w.1 * n.1);
+        let lo = d[0].min(d[1]).min(d[2]);
+        let hi = d[0].max(d[1]).max(d[2]);
+        let slack = 1e-6 * (r + lo.abs().max(hi.abs()));
+        if lo > r + slack || hi < -r - slack {
+            return false;
+        }
+    }
+    true
+}
+
 impl Grid {
     /// Indexes the triangles (`corners(i)` for `i < count`) in cells up to
     /// `height_limit` above each column's ground.
@@ -171,6 +199,9 @@ impl Grid {
             let (z0, z1) = col_range(b.min.z, b.max.z, nz, origin.z);
             let (y0, y1) = range(b.min.y, b.max.y, ny, origin.y, inv_layer);
             let single = x0 == x1 && z0 == z1 && y0 == y1;
+            // A triangle in a coordinate plane (the city's walls, floors and roofs) needs
+            // only the 2-D test in that plane.
+            let flat = (0..3).find(|&a| b.min[a] == b.max[a]);
             for z in z0..=z1 {
                 for x in x0..=x1 {
                     let c = z as usize * nx as usize + x as usize;
@@ -188,8 +219,16 @@ impl Grid {
                             cell_box.contains_point(tri.a)
                                 || cell_box.contains_point(tri.b)
                                 || cell_box.contains_point(tri.c)
-                                || (triangle_aabb_projections_overlap(&tri, &cell_box)
-                                    && triangle_intersects_aabb(&tri, &cell_box))
+                                || match flat {
+                                    Some(axis) => {
+                                        triangle_aabb_projections_overlap(&tri, &cell_box)
+                                            && flat_triangle_overlaps(&tri, axis, &cell_box)
+                                    }
+                                    None => {
+                                        triangle_aabb_projections_overlap(&tri, &cell_box)
+                                            && triangle_intersects_aabb(&tri, &cell_box)
+                                    }
+                                }
                         };
                         if keep {
                             f(c, y - col.base_layer);
@@ -415,5 +454,40 @@ impl Grid {
                 nz_t += dz;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flat_test_agrees_with_the_full_separating_axis_test() {
+        let mut state = 0x9e37_79b9_u32;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            (state as f32 / u32::MAX as f32) * 3.0 - 1.0
+        };
+        let b = Aabb::new(Vec3::ZERO, Vec3::ONE);
+        let mut overlaps = 0;
+        for k in 0..6000 {
+            let axis = k % 3;
+            let plane = next();
+            let mut corner = || {
+                let mut p = Vec3::new(next(), next(), next());
+                p[axis] = plane;
+                p
+            };
+            let t = Triangle::new(corner(), corner(), corner());
+            if !triangle_aabb_projections_overlap(&t, &b) {
+                continue;
+            }
+            let exact = triangle_intersects_aabb(&t, &b);
+            assert_eq!(flat_triangle_overlaps(&t, axis, &b), exact, "{t:?}");
+            overlaps += exact as u32;
+        }
+        assert!(overlaps > 300, "{overlaps}");
     }
 }
