@@ -31,6 +31,11 @@ fn main() {
         target: Target::Ratio(ratio),
         feature_weight: env("FW", meshwalk_simplify::DEFAULT_FEATURE_WEIGHT),
         crease_angle_deg: env("CREASE", meshwalk_simplify::DEFAULT_CREASE_ANGLE_DEG),
+        placement: if std::env::var("PLACEMENT").as_deref() == Ok("optimal") {
+            meshwalk_simplify::Placement::Optimal
+        } else {
+            meshwalk_simplify::Placement::Endpoint
+        },
         ..SimplifyOptions::default()
     };
     if std::env::var_os("QUALITY").is_some() {

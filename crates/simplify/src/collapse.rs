@@ -66,8 +66,15 @@ const MAX_TRIES: usize = 8;
 /// about a third of proposals locked by earlier ones, the goal's cost is reached early.
 const PASS_ERROR_FACTOR: f64 = 1.0;
 
+/// Raw costs closer than this (squared fraction of the bbox diagonal: an error of 3e-8)
+/// are a tie between placements — rounding, not geometry.
+const PLACEMENT_TIE: f64 = 1e-15;
+
 /// What a run asks for.
 pub(crate) struct Settings {
+    /// Full collapses to the quadric's minimiser where both endpoints are plain
+    /// (`Placement::Optimal`), else half-edge collapses.
+    pub(crate) optimal: bool,
     pub(crate) target_triangles: usize,
     /// Largest raw (unweighted) cost a collapse may have: squared relative error.
     pub(crate) max_cost: f64,
@@ -83,6 +90,9 @@ pub(crate) struct Outcome {
     /// Largest raw cost among the collapses done.
     pub(crate) max_cost: f64,
     pub(crate) stop: Stop,
+    /// Final working position of each welded vertex that a full collapse moved (`None`
+    /// for the rest, which stand where the input put them).
+    pub(crate) moved: Vec<Option<DVec3>>,
 }
 
 /// What a collapse onto v reads of v: its position.
@@ -125,8 +135,9 @@ pub(crate) struct Engine {
     /// changes their neighbourhood (or a relaxed pass looks at everything once more).
     refused: Vec<bool>,
     /// Each vertex's proposal as last computed ([`NO_PROPOSAL`] for none), and whether
-    /// a collapse has since changed what it depends on — its quadric, its flags or its
-    /// neighbours (positions never change under endpoint placement). Only dirty
+    /// a collapse has since changed what it depends on — its quadric, its flags, its
+    /// neighbours or their positions (only the kept vertex of a full collapse moves, and
+    /// all its neighbours are marked). Only dirty
     /// vertices propose anew at a pass start, so the passes after the first touch only
     /// the neighbourhoods the previous pass changed.
     cached: Vec<Proposal>,
@@ -146,6 +157,9 @@ pub(crate) struct Engine {
     max_cost_done: f64,
     max_key_done: f64,
     keep_seams: bool,
+    optimal: bool,
+    /// Where the collapse that the last successful [`Engine::valid`] checked puts u.
+    placed: DVec3,
 }
 
 impl Engine {
@@ -227,20 +241,70 @@ impl Engine {
             max_cost_done: 0.0,
             max_key_done: 0.0,
             keep_seams: settings.keep_seams,
+            optimal: settings.optimal,
+            placed: DVec3::ZERO,
             topo,
         }
     }
 
-    /// Cost of collapsing x onto y: (key with the feature weight, raw cost). The raw
-    /// cost is Q_x(p_y) / w_x: the weighted mean squared distance from y's position to
-    /// the planes merged into x so far.
+    /// Where collapsing x onto y puts the kept vertex, and the raw cost: the error
+    /// the collapse adds, Q_x(p) + Q_y(p) − Q_y(p_y), over x's weight. For a half-edge
+    /// collapse (p = p_y) that is Q_x(p_y) / w_x: the weighted mean squared distance
+    /// from y's position to the planes merged into x so far; the target's own error
+    /// Q_y(p_y) was paid by earlier collapses. A full collapse (optimal placement, only
+    /// between two plain vertices — a border, seam, crease or material vertex stays on
+    /// its feature) tries the minimiser of Q_x + Q_y (eq. 5), the midpoint and p_y and
+    /// keeps the cheapest, so it never costs more than the half-edge collapse. A
+    /// minimiser farther than an edge length from the midpoint is refused: there the
+    /// system is near-singular and its solution a numerical accident.
+    #[inline]
+    fn placement(&self, x: u32, y: u32) -> (DVec3, f64) {
+        let qx = &self.quadric[x as usize];
+        let py = self.target[y as usize].position;
+        let weight = qx.weight;
+        let normalise = |sum: f64| {
+            let raw = if weight > 0.0 { sum / weight } else { 0.0 };
+            if raw.is_finite() {
+                raw.max(0.0)
+            } else {
+                f64::INFINITY
+            }
+        };
+        let endpoint = (py, normalise(qx.eval(py)));
+        let plain =
+            (self.flags[x as usize] | self.flags[y as usize]) & (BORDER | FEATURE | LOCKED) == 0;
+        if !self.optimal || !plain {
+            return endpoint;
+        }
+        let qy = &self.quadric[y as usize];
+        let mut q = *qx;
+        q.add(qy);
+        let own = qy.eval(py);
+        let px = self.target[x as usize].position;
+        let mid = (px + py) * 0.5;
+        let mut best = endpoint;
+        // Only a clear gain moves the vertex: in a flat or evenly curved region every
+        // placement costs the same up to rounding, and the endpoint (which keeps the
+        // input position and its attributes exact) wins the tie.
+        let mut consider = |p: DVec3| {
+            let raw = normalise(q.eval(p) - own);
+            if raw < best.1 * (1.0 - 1e-6) - PLACEMENT_TIE {
+                best = (p, raw);
+            }
+        };
+        consider(mid);
+        if let Some(p) = q.minimiser() {
+            if p.distance_squared(mid) <= px.distance_squared(py) {
+                consider(p);
+            }
+        }
+        best
+    }
+
+    /// Cost of collapsing x onto y: (key with the feature weight, raw cost).
     #[inline]
     fn cost(&self, x: u32, y: u32) -> (f64, f64) {
-        let (qx, ty) = (&self.quadric[x as usize], &self.target[y as usize]);
-        let weight = qx.weight;
-        let sum = qx.eval(ty.position);
-        let raw = if weight > 0.0 { sum / weight } else { 0.0 };
-        let raw = if raw.is_finite() { raw } else { f64::INFINITY };
+        let (_, raw) = self.placement(x, y);
         let key = if self.flags[x as usize] & FEATURE != 0 {
             raw * self.feature_weight
         } else {
@@ -266,7 +330,11 @@ impl Engine {
         let (mut best, mut best_sum, mut best_length) = (NONE, f64::INFINITY, f64::INFINITY);
         let mut consider = |y: u32| {
             let py = self.target[y as usize].position;
-            let sum = q.eval(py);
+            let sum = if self.optimal {
+                self.placement(x, y).1
+            } else {
+                q.eval(py)
+            };
             if sum <= best_sum {
                 let length = px.distance_squared(py);
                 if sum < best_sum || length < best_length {
@@ -407,6 +475,8 @@ impl Engine {
 
         let pw = self.target[w as usize].position;
         let pu = self.target[u as usize].position;
+        let (p, _) = self.placement(w, u);
+        self.placed = p;
         for i in 0..self.fans.of(w).len() {
             let e = self.fans.of(w)[i];
             let Some((a, b)) = self.live_others(e) else {
@@ -437,8 +507,27 @@ impl Engine {
                 self.target[a as usize].position,
                 self.target[b as usize].position,
             );
-            if flips(pw, pu, pa, pb) {
+            if flips(pw, p, pa, pb) {
                 return None;
+            }
+        }
+        // A full collapse moves u too: its triangles off the edge must not flip either.
+        if p != pu {
+            for i in 0..self.fans.of(u).len() {
+                let e = self.fans.of(u)[i];
+                let Some((a, b)) = self.live_others(e) else {
+                    continue;
+                };
+                if a == w || b == w {
+                    continue;
+                }
+                let (pa, pb) = (
+                    self.target[a as usize].position,
+                    self.target[b as usize].position,
+                );
+                if flips(pu, p, pa, pb) {
+                    return None;
+                }
             }
         }
         Some(shared)
@@ -457,6 +546,7 @@ impl Engine {
         let qw = self.quadric[w as usize];
         self.quadric[u as usize].add(&qw);
         self.flags[u as usize] |= self.flags[w as usize];
+        self.target[u as usize].position = self.placed;
         self.vertex_remap[w as usize] = u;
         self.collapsed.push(w);
         self.locked[w as usize] = true;
@@ -749,6 +839,15 @@ impl Engine {
             }
         };
         Outcome {
+            moved: if self.optimal {
+                self.target
+                    .iter()
+                    .zip(&self.topo.position)
+                    .map(|(t, &p)| (t.position != p).then_some(t.position))
+                    .collect()
+            } else {
+                Vec::new()
+            },
             topology: self.topo,
             max_cost: self.max_cost_done,
             stop,

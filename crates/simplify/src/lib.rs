@@ -80,9 +80,15 @@ pub enum Target {
 pub enum Placement {
     /// Half-edge collapse (the paper's choice): onto one of the two endpoints, so the
     /// result indexes a subset of the input vertices with their attributes unchanged.
-    /// (Full collapse to the quadric's minimiser, eq. 5, is to come as `Optimal`.)
     #[default]
     Endpoint,
+    /// Full collapse: the kept vertex goes to the minimiser of the two endpoints'
+    /// summed quadric (eq. 5), or to the midpoint or the target endpoint when the
+    /// system is singular or those cost less. Only between two plain vertices: a
+    /// vertex on a boundary, seam, crease or material border collapses as with
+    /// `Endpoint`, so features and texture charts stay where they were. A moved vertex
+    /// keeps its own normal and UV (those of the kept input vertex).
+    Optimal,
 }
 
 /// How to simplify.
@@ -135,9 +141,11 @@ pub enum Stop {
 pub struct Simplified {
     /// The result: the surviving triangles in input order (so material ranges keep their
     /// order), over the input vertices they use (in input order). Endpoint placement
-    /// leaves every attribute of those vertices as it was.
+    /// leaves every attribute of those vertices as it was; optimal placement moves some
+    /// positions and leaves the rest.
     pub mesh: IndexedMesh,
-    /// For each vertex of `mesh`, the input vertex it is.
+    /// For each vertex of `mesh`, the input vertex it is (with optimal placement: whose
+    /// attributes it carries; its position may have moved).
     pub vertex_origin: Vec<u32>,
     /// Triangles in `mesh`.
     pub triangles: usize,
@@ -234,6 +242,7 @@ pub fn simplify(
 
     let topology = weld::Topology::new(mesh);
     let settings = collapse::Settings {
+        optimal: options.placement == Placement::Optimal,
         target_triangles,
         max_cost: max_error * max_error,
         feature_weight: f64::from(options.feature_weight),
@@ -280,8 +289,23 @@ pub fn simplify(
             first_triangle += count;
         }
     }
+    let mut positions = pick(&mesh.positions, &used);
+    if !outcome.moved.is_empty() {
+        let mut welded_of = vec![u32::MAX; mesh.vertex_count()];
+        for (&a, &v) in topo.corner_attribute.iter().zip(&topo.corner_vertex) {
+            welded_of[a as usize] = v;
+        }
+        for (position, &v) in positions.iter_mut().zip(&used) {
+            if let Some(p) = outcome.moved[welded_of[v as usize] as usize] {
+                let moved = (topo.centre + p * topo.diagonal).as_vec3();
+                if moved.is_finite() {
+                    *position = moved;
+                }
+            }
+        }
+    }
     let simplified = IndexedMesh {
-        positions: pick(&mesh.positions, &used),
+        positions,
         normals: mesh.normals.as_deref().map(|n| pick(n, &used)),
         uvs: mesh.uvs.as_deref().map(|uv| pick(uv, &used)),
         indices,

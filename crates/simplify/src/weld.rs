@@ -36,6 +36,9 @@ pub(crate) struct Topology {
     pub(crate) material: Vec<u32>,
     /// Number of input vertices (the range of `corner_attribute`).
     pub(crate) attribute_count: usize,
+    /// The normalisation: input position = `centre` + position × `diagonal`.
+    pub(crate) centre: DVec3,
+    pub(crate) diagonal: f64,
 }
 
 /// −0 reads as +0 so that the two weld.
@@ -165,6 +168,8 @@ impl Topology {
             source_triangle,
             material,
             attribute_count: n,
+            centre,
+            diagonal: 1.0 / scale,
         }
     }
 

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use meshwalk_mesh::{topology_stats, IndexedMesh};
-use meshwalk_simplify::{simplify, SimplifyOptions, Stop, Target};
+use meshwalk_simplify::{simplify, Placement, SimplifyOptions, Stop, Target};
 
 const MODELS: [&str; 9] = [
     "stanford-bunny",
@@ -74,9 +74,13 @@ fn shared_models_reach_50_25_10_percent_validly() {
         let before = topology_stats(&mesh);
         let watertight = before.boundary_edges == 0 && before.non_manifold_edges == 0;
         let all_seams = ALL_SEAMS.iter().find(|(n, _)| *n == name);
-        for ratio in [0.5, 0.25, 0.1] {
+        for (ratio, placement) in [0.5, 0.25, 0.1]
+            .into_iter()
+            .flat_map(|r| [(r, Placement::Endpoint), (r, Placement::Optimal)])
+        {
             let mut options = SimplifyOptions {
                 target: Target::Ratio(ratio),
+                placement,
                 ..SimplifyOptions::default()
             };
             if let Some((_, why)) = all_seams {
@@ -89,7 +93,7 @@ fn shared_models_reach_50_25_10_percent_validly() {
             let result = simplify(&mesh, &options).unwrap();
             let target = (ratio as f64 * mesh.triangle_count() as f64).round() as usize;
             eprintln!(
-                "{name:>15} {ratio:>4}: {:>6} → {:>6} (target {target:>6}) error {:.5} {:?}",
+                "{name:>15} {ratio:>4} {placement:?}: {:>6} → {:>6} (target {target:>6}) error {:.5} {:?}",
                 mesh.triangle_count(),
                 result.triangles,
                 result.error,
@@ -97,6 +101,10 @@ fn shared_models_reach_50_25_10_percent_validly() {
             );
             result.mesh.validate().unwrap();
             assert!(result.error.is_finite(), "{name} {ratio}");
+            assert!(
+                result.mesh.positions.iter().all(|p| p.is_finite()),
+                "{name} {ratio} {placement:?}: NaN"
+            );
             assert_eq!(result.target_reached, result.stop == Stop::TargetReached);
             assert!(
                 result.target_reached,

@@ -5,7 +5,9 @@ mod common;
 use common::{cube, face_normal, grid, one_material, planar_uvs, sphere};
 use meshwalk_geom::{Vec2, Vec3};
 use meshwalk_mesh::{topology_stats, IndexedMesh, MaterialRange};
-use meshwalk_simplify::{simplify, SimplifyError, SimplifyOptions, Stop, Target};
+use meshwalk_simplify::{
+    compare, simplify, CompareOptions, Placement, SimplifyError, SimplifyOptions, Stop, Target,
+};
 
 fn run(mesh: &IndexedMesh, target: Target) -> meshwalk_simplify::Simplified {
     let options = SimplifyOptions {
@@ -443,4 +445,90 @@ fn a_lod_chain_nests_its_levels() {
         assert!(pair[1].error >= pair[0].error);
     }
     assert!(lod_chain(&mesh, &[0.5, 0.6], &SimplifyOptions::default()).is_err());
+}
+
+/// Optimal placement (full collapse to the quadric minimiser) on a sphere: it moves
+/// vertices off the input (so the result is no longer a subset), stays closed and
+/// outward-facing, has no NaN, and its positions stay near the sphere — closer on
+/// average than half-edge collapses get.
+#[test]
+fn optimal_placement_moves_vertices_and_keeps_the_sphere() {
+    let mesh = sphere(16, 24);
+    let optimal = SimplifyOptions {
+        target: Target::Triangles(60),
+        placement: Placement::Optimal,
+        ..SimplifyOptions::default()
+    };
+    let result = simplify(&mesh, &optimal).unwrap();
+    result.mesh.validate().unwrap();
+    assert!(result.target_reached);
+    assert!(result.error.is_finite());
+    let moved = result
+        .mesh
+        .positions
+        .iter()
+        .zip(&result.vertex_origin)
+        .filter(|(p, &v)| **p != mesh.positions[v as usize])
+        .count();
+    assert!(moved > 0, "no vertex moved");
+    let stats = topology_stats(&result.mesh);
+    assert_eq!(
+        (
+            stats.boundary_edges,
+            stats.non_manifold_edges,
+            stats.degenerate_triangles
+        ),
+        (0, 0, 0)
+    );
+    for t in 0..result.triangles {
+        let [a, b, c] = result
+            .mesh
+            .triangle(t)
+            .map(|i| result.mesh.positions[i as usize]);
+        assert!(face_normal(&result.mesh, t).dot(a + b + c) > 0.0);
+    }
+    for p in &result.mesh.positions {
+        assert!(p.is_finite());
+        assert!((p.length() - 1.0).abs() < 0.1, "{p:?} left the unit sphere");
+    }
+    let endpoint = simplify(
+        &mesh,
+        &SimplifyOptions {
+            placement: Placement::Endpoint,
+            ..optimal
+        },
+    )
+    .unwrap();
+    let options = CompareOptions::default();
+    let (o, e) = (
+        compare(&mesh, &result.mesh, &options),
+        compare(&mesh, &endpoint.mesh, &options),
+    );
+    assert!(
+        o.mean <= e.mean,
+        "optimal {} vs endpoint {}",
+        o.mean,
+        e.mean
+    );
+}
+
+/// Optimal placement leaves feature vertices where they are: a flat grid's border
+/// (and so its corners) stays on the input, at no error.
+#[test]
+fn optimal_placement_keeps_borders_in_place() {
+    let mesh = grid(4, 4);
+    let result = simplify(
+        &mesh,
+        &SimplifyOptions {
+            target: Target::MaxError(1e-5),
+            placement: Placement::Optimal,
+            ..SimplifyOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(result.triangles, 2);
+    assert_eq!(origins(&result), [0, 4, 20, 24]);
+    for (p, &v) in result.mesh.positions.iter().zip(&result.vertex_origin) {
+        assert_eq!(*p, mesh.positions[v as usize]);
+    }
 }
