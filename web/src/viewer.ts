@@ -118,6 +118,10 @@ export class Viewer {
     sun.position.set(0.5, 1, 0.3);
     this.scene.add(hemi, sun);
     this.camera.rotation.order = 'YXZ';
+    // Nothing in the scene moves but the camera (updated by hand each frame): three.js
+    // need not walk every node's matrices per frame. Nodes are updated when adopted.
+    this.scene.matrixWorldAutoUpdate = false;
+    this.scene.updateMatrixWorld(true);
     this.highlight.visible = false;
     this.highlight.frustumCulled = false;
     this.scene.add(this.highlight);

@@ -87,15 +87,15 @@ export class Keys {
   clear(): void {
     this.down.clear();
   }
-  private any(...codes: string[]): number {
-    for (const c of codes) if (this.down.has(c)) return 1;
-    return 0;
+  /** 1 when either key is held (two fixed arguments: no array per call, per frame). */
+  private any(a: string, b: string): number {
+    return this.down.has(a) || this.down.has(b) ? 1 : 0;
   }
   get walk(): number {
     return this.any('KeyW', 'ArrowUp') - this.any('KeyS', 'ArrowDown');
   }
   get strafe(): number {
-    return this.any('KeyD') - this.any('KeyA');
+    return this.any('KeyD', 'KeyD') - this.any('KeyA', 'KeyA');
   }
   /** Turn axis, positive clockwise (right). */
   get turn(): number {
