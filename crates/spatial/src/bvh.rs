@@ -15,7 +15,7 @@ pub(crate) const MAX_BVH_DEPTH: usize = 60;
 const MIN_LEAF: usize = 16;
 const BINS: usize = 16;
 /// Ranges at most this long are built by the binned SAH; longer ones split by Morton code.
-const SAH_RANGE: usize = 1024;
+const SAH_RANGE: usize = 256;
 /// Bits of the Morton codes (10 per axis).
 const MORTON_BITS: u32 = 30;
 /// Cost of visiting a node, in triangle tests, for the surface-area heuristic; above 1

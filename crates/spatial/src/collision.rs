@@ -120,7 +120,8 @@ pub struct CollisionIndex {
     pub(crate) grid: Grid,
 }
 
-/// Height of a collision cell over its width. Below 1: a walker's segments are
+/// Height of a collision cell over its width (rounded so that H_r is a whole number of
+/// layers). Below 1: a walker's segments are
 /// horizontal, so a flatter cell holds fewer pieces of the walls it crosses, and the
 /// floor falls out of the eye's layer.
 const LAYER_RATIO: f32 = 0.4;
@@ -203,6 +204,11 @@ impl CollisionIndex {
             let m = Vec3::splat(BOUNDS_MARGIN * bounds.diagonal() + 1e-3);
             Aabb::new(bounds.min - m, bounds.max + m)
         };
+        // The cell size from the input order, so that it does not depend on the BVH.
+        let cell = options.cell_size_m.unwrap_or_else(|| {
+            let corners = |i: usize| input_tris[i].map(|v| all_positions[v as usize]);
+            auto_cell_size(input_tris.len(), &corners, &bounds)
+        });
         let (mut bvh, order) = bvh::build(&boxes);
         if input_tris.is_empty() {
             bvh[0].bounds = bounds;
@@ -228,10 +234,10 @@ impl CollisionIndex {
         drop((renumber, all_positions, input_tris));
         let tri_ids: Vec<u32> = order.iter().map(|&i| tri_ids[i as usize]).collect();
         let corners = |i: usize| tris[i].map(|v| positions[v as usize]);
-        let cell = options
-            .cell_size_m
-            .unwrap_or_else(|| auto_cell_size(tris.len(), &corners, &bounds));
-        let layer = cell * LAYER_RATIO;
+        // A whole number of layers in H_r, so that the cells a column gets do not jump
+        // with small changes of the cell size.
+        let layers = (height_limit / (cell * LAYER_RATIO)).floor().max(1.0);
+        let layer = height_limit / layers;
         let grid = Grid::build(tris.len(), corners, &bounds, cell, layer, height_limit);
         Ok(CollisionIndex {
             bounds,
