@@ -81,6 +81,17 @@ pub(crate) struct Settings {
     pub(crate) feature_weight: f64,
     pub(crate) crease_cos: f64,
     pub(crate) keep_seams: bool,
+    /// Whether to log every collapse for a progressive mesh.
+    pub(crate) record: bool,
+}
+
+/// One collapse, as what undoing it takes (in input triangles and input vertices).
+pub(crate) struct Undo {
+    /// Triangles the collapse removed, with their corners just before it.
+    pub(crate) restored: Vec<(u32, [u32; 3])>,
+    /// Corners it moved onto the kept vertex: (triangle, corner 0..3, input vertex the
+    /// corner had before).
+    pub(crate) reassigned: Vec<(u32, u8, u32)>,
 }
 
 /// What a run produced.
@@ -93,6 +104,8 @@ pub(crate) struct Outcome {
     /// Final working position of each welded vertex that a full collapse moved (`None`
     /// for the rest, which stand where the input put them).
     pub(crate) moved: Vec<Option<DVec3>>,
+    /// Every collapse in order, when [`Settings::record`] asked for it.
+    pub(crate) log: Vec<Undo>,
 }
 
 /// What a collapse onto v reads of v: its position.
@@ -160,6 +173,8 @@ pub(crate) struct Engine {
     optimal: bool,
     /// Where the collapse that the last successful [`Engine::valid`] checked puts u.
     placed: DVec3,
+    record: bool,
+    log: Vec<Undo>,
 }
 
 impl Engine {
@@ -243,6 +258,8 @@ impl Engine {
             keep_seams: settings.keep_seams,
             optimal: settings.optimal,
             placed: DVec3::ZERO,
+            record: settings.record,
+            log: Vec::new(),
             topo,
         }
     }
@@ -541,6 +558,9 @@ impl Engine {
 
     /// Collapses w onto u; [`Engine::valid`]`(w, u)` must have just returned `shared`.
     fn collapse(&mut self, w: u32, u: u32, key: f64, raw: f64, shared: usize) {
+        if self.record {
+            self.log_collapse(w, u);
+        }
         self.max_cost_done = self.max_cost_done.max(raw);
         self.max_key_done = self.max_key_done.max(key);
         let qw = self.quadric[w as usize];
@@ -571,6 +591,32 @@ impl Engine {
                 }
             }
         }
+    }
+
+    /// Logs what undoing the collapse of w onto u (about to happen) takes. A corner's
+    /// current input vertex is its pass-start one through `attribute_remap`: one step,
+    /// since a vertex that moved in this pass is never a target in it.
+    fn log_collapse(&mut self, w: u32, u: u32) {
+        let mut undo = Undo {
+            restored: Vec::new(),
+            reassigned: Vec::new(),
+        };
+        for &e in self.fans.of(w) {
+            let Some((a, b)) = self.live_others(e) else {
+                continue;
+            };
+            let t = (e.corner / 3) as usize;
+            let corners = [0, 1, 2]
+                .map(|k| self.attribute_remap[self.topo.corner_attribute[3 * t + k] as usize]);
+            let source = self.topo.source_triangle[t];
+            if a == u || b == u {
+                undo.restored.push((source, corners));
+            } else {
+                let k = (e.corner % 3) as usize;
+                undo.reassigned.push((source, k as u8, corners[k]));
+            }
+        }
+        self.log.push(undo);
     }
 
     /// Tries x's other neighbours after its proposal to `refused` was refused: the
@@ -848,6 +894,7 @@ impl Engine {
             } else {
                 Vec::new()
             },
+            log: self.log,
             topology: self.topo,
             max_cost: self.max_cost_done,
             stop,

@@ -32,6 +32,8 @@
 //! [`compare`] measures the result: symmetric Hausdorff and mean surface distance
 //! between two meshes (seeded Metro-style sampling, exact point-to-triangle distances).
 //! [`lod_chain`] makes several levels in one run, each from the previous.
+//! [`progressive`] records the collapses as a stream of vertex splits that refines the
+//! coarsest level back to the input, exactly ([`Progressive`]).
 //!
 //! Modules, one algorithm each: `weld` (position-welded working topology, flat fans),
 //! `quadric` (plane quadrics, eq. 1–5), `classify` (feature edges and vertex kinds),
@@ -206,6 +208,17 @@ pub fn simplify(
     mesh: &IndexedMesh,
     options: &SimplifyOptions,
 ) -> Result<Simplified, SimplifyError> {
+    run(mesh, options, false).map(|(simplified, _, _)| simplified)
+}
+
+/// The live triangles of a run: (input triangle, its three input vertices).
+type Triangles = Vec<(u32, [u32; 3])>;
+
+fn run(
+    mesh: &IndexedMesh,
+    options: &SimplifyOptions,
+    record: bool,
+) -> Result<(Simplified, Vec<collapse::Undo>, Triangles), SimplifyError> {
     mesh.validate()?;
     check(
         "feature weight",
@@ -248,14 +261,70 @@ pub fn simplify(
         feature_weight: f64::from(options.feature_weight),
         crease_cos: f64::from(options.crease_angle_deg).to_radians().cos(),
         keep_seams: options.keep_seams,
+        record,
     };
-    let outcome = collapse::Engine::new(topology, &settings).run(&settings);
+    let mut outcome = collapse::Engine::new(topology, &settings).run(&settings);
 
     let topo = &outcome.topology;
+    let (mut simplified, used) = assemble(
+        mesh,
+        topo.source_triangle
+            .iter()
+            .zip(topo.corner_attribute.chunks_exact(3)),
+    );
+    if !outcome.moved.is_empty() {
+        let positions = &mut simplified.positions;
+        let mut welded_of = vec![u32::MAX; mesh.vertex_count()];
+        for (&a, &v) in topo.corner_attribute.iter().zip(&topo.corner_vertex) {
+            welded_of[a as usize] = v;
+        }
+        for (position, &v) in positions.iter_mut().zip(&used) {
+            if let Some(p) = outcome.moved[welded_of[v as usize] as usize] {
+                let moved = (topo.centre + p * topo.diagonal).as_vec3();
+                if moved.is_finite() {
+                    *position = moved;
+                }
+            }
+        }
+    }
+    let base: Triangles = if record {
+        topo.source_triangle
+            .iter()
+            .zip(topo.corner_attribute.chunks_exact(3))
+            .map(|(&t, c)| (t, [c[0], c[1], c[2]]))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let triangles = simplified.triangle_count();
+    let error = outcome.max_cost.sqrt() as f32;
+    let result = Simplified {
+        mesh: simplified,
+        vertex_origin: used,
+        triangles,
+        error: if error.is_finite() { error } else { f32::MAX },
+        target_reached: match options.target {
+            Target::MaxError(_) => true,
+            _ => triangles <= target_triangles,
+        },
+        stop: outcome.stop,
+    };
+    Ok((result, std::mem::take(&mut outcome.log), base))
+}
+
+/// The mesh of `triangles` — (input triangle, its input vertices), in increasing input
+/// triangle order — over the input vertices they use, renumbered in input order, with
+/// `mesh`'s attributes and material ranges; and those vertices.
+fn assemble<'a>(
+    mesh: &IndexedMesh,
+    triangles: impl Iterator<Item = (&'a u32, &'a [u32])> + Clone,
+) -> (IndexedMesh, Vec<u32>) {
     let mut new_index = vec![u32::MAX; mesh.vertex_count()];
     let mut used: Vec<u32> = Vec::new();
-    for &v in &topo.corner_attribute {
-        new_index[v as usize] = 0;
+    for (_, corners) in triangles.clone() {
+        for &v in corners {
+            new_index[v as usize] = 0;
+        }
     }
     for (v, slot) in new_index.iter_mut().enumerate() {
         if *slot == 0 {
@@ -263,13 +332,10 @@ pub fn simplify(
             used.push(v as u32);
         }
     }
-    let indices: Vec<u32> = topo
-        .corner_attribute
-        .iter()
-        .map(|&v| new_index[v as usize])
-        .collect();
-    let mut kept_per_source = vec![false; input_triangles];
-    for &t in &topo.source_triangle {
+    let mut indices = Vec::new();
+    let mut kept_per_source = vec![false; mesh.triangle_count()];
+    for (&t, corners) in triangles {
+        indices.extend(corners.iter().map(|&v| new_index[v as usize]));
         kept_per_source[t as usize] = true;
     }
     let mut material_ranges = Vec::new();
@@ -289,45 +355,107 @@ pub fn simplify(
             first_triangle += count;
         }
     }
-    let mut positions = pick(&mesh.positions, &used);
-    if !outcome.moved.is_empty() {
-        let mut welded_of = vec![u32::MAX; mesh.vertex_count()];
-        for (&a, &v) in topo.corner_attribute.iter().zip(&topo.corner_vertex) {
-            welded_of[a as usize] = v;
-        }
-        for (position, &v) in positions.iter_mut().zip(&used) {
-            if let Some(p) = outcome.moved[welded_of[v as usize] as usize] {
-                let moved = (topo.centre + p * topo.diagonal).as_vec3();
-                if moved.is_finite() {
-                    *position = moved;
-                }
-            }
-        }
-    }
     let simplified = IndexedMesh {
-        positions,
+        positions: pick(&mesh.positions, &used),
         normals: mesh.normals.as_deref().map(|n| pick(n, &used)),
         uvs: mesh.uvs.as_deref().map(|uv| pick(uv, &used)),
         indices,
         material_ranges,
     };
-    let triangles = simplified.triangle_count();
-    let error = outcome.max_cost.sqrt() as f32;
-    Ok(Simplified {
-        mesh: simplified,
-        vertex_origin: used,
-        triangles,
-        error: if error.is_finite() { error } else { f32::MAX },
-        target_reached: match options.target {
-            Target::MaxError(_) => true,
-            _ => triangles <= target_triangles,
-        },
-        stop: outcome.stop,
-    })
+    (simplified, used)
 }
 
 fn pick<T: Copy>(values: &[T], used: &[u32]) -> Vec<T> {
     used.iter().map(|&v| values[v as usize]).collect()
+}
+
+/// One vertex split of a [`Progressive`] mesh: the inverse of one half-edge collapse,
+/// in input triangles and input vertices.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct VertexSplit {
+    /// Triangles the split brings back, with their three input vertices.
+    pub restored: Vec<(u32, [u32; 3])>,
+    /// Corners the split hands back to the split-off vertex: (input triangle, corner
+    /// 0..3 in it, the input vertex that corner gets).
+    pub reassigned: Vec<(u32, u8, u32)>,
+}
+
+/// A progressive mesh (Hoppe 1996; the paper's reason for half-edge collapse): the
+/// coarsest level plus the vertex splits that refine it, finest last. Applying the
+/// first k splits to the base gives exactly the mesh the simplifier had k collapses
+/// before it stopped; applying all of them gives back the input — bit for bit when the
+/// input has no degenerate triangles and no duplicate vertices (both of which the
+/// simplifier drops before it starts; see [`simplify`]).
+///
+/// Splits name input vertices and triangles: a viewer streams, with each split, the
+/// attributes of the vertices it brings in (as `vertex_origin` does for the base).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Progressive {
+    /// The coarsest level, as [`simplify`] returns it for the same options.
+    pub base: Simplified,
+    /// The splits, in the order to apply them (the reverse of the collapses).
+    pub splits: Vec<VertexSplit>,
+    /// The base's triangles in input numbering.
+    base_triangles: Vec<(u32, [u32; 3])>,
+    /// The input, for the attributes and material ranges of the refined levels.
+    input: IndexedMesh,
+}
+
+/// Simplifies `mesh` as [`simplify`] does (endpoint placement: `options.placement` is
+/// not used, since a vertex split restores vertices where they were) and records the
+/// collapses as a stream of vertex splits.
+pub fn progressive(
+    mesh: &IndexedMesh,
+    options: &SimplifyOptions,
+) -> Result<Progressive, SimplifyError> {
+    let options = SimplifyOptions {
+        placement: Placement::Endpoint,
+        ..*options
+    };
+    let (base, mut log, base_triangles) = run(mesh, &options, true)?;
+    log.reverse();
+    Ok(Progressive {
+        base,
+        splits: log
+            .into_iter()
+            .map(|undo| VertexSplit {
+                restored: undo.restored,
+                reassigned: undo.reassigned,
+            })
+            .collect(),
+        base_triangles,
+        input: mesh.clone(),
+    })
+}
+
+impl Progressive {
+    /// The base refined by its first `splits` vertex splits (all of them if more), as a
+    /// mesh over the input vertices it uses, renumbered in input order, and those
+    /// vertices (the `vertex_origin` of the level).
+    pub fn refine(&self, splits: usize) -> (IndexedMesh, Vec<u32>) {
+        let mut state: Vec<Option<[u32; 3]>> = vec![None; self.input.triangle_count()];
+        for &(t, corners) in &self.base_triangles {
+            state[t as usize] = Some(corners);
+        }
+        for split in self.splits.iter().take(splits) {
+            for &(t, corners) in &split.restored {
+                state[t as usize] = Some(corners);
+            }
+            for &(t, k, v) in &split.reassigned {
+                if let Some(corners) = &mut state[t as usize] {
+                    corners[k as usize] = v;
+                }
+            }
+        }
+        let sources: Vec<u32> = (0..state.len() as u32)
+            .filter(|&t| state[t as usize].is_some())
+            .collect();
+        let corners: Vec<[u32; 3]> = state.iter().flatten().copied().collect();
+        assemble(
+            &self.input,
+            sources.iter().zip(corners.iter().map(|c| c.as_slice())),
+        )
+    }
 }
 
 /// Simplifies `mesh` to several levels in one run, each level from the previous one (so

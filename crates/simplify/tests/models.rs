@@ -119,3 +119,31 @@ fn shared_models_reach_50_25_10_percent_validly() {
         }
     }
 }
+
+/// The progressive stream of a real model at 10 % rebuilds it bit for bit.
+#[test]
+fn progressive_streams_rebuild_shared_models_exactly() {
+    for name in ["fandisk", "spot", "rocker-arm"] {
+        let Some(mesh) = load(name) else { continue };
+        let options = SimplifyOptions {
+            target: Target::Ratio(0.1),
+            ..SimplifyOptions::default()
+        };
+        let pm = meshwalk_simplify::progressive(&mesh, &options).unwrap();
+        assert!(pm.base.target_reached, "{name}");
+        let (half, _) = pm.refine(pm.splits.len() / 2);
+        half.validate().unwrap();
+        let (full, origin) = pm.refine(pm.splits.len());
+        assert!(
+            full == mesh,
+            "{name}: the stream does not rebuild the input"
+        );
+        assert_eq!(origin.len(), mesh.vertex_count(), "{name}");
+        eprintln!(
+            "{name}: {} base triangles + {} splits rebuild {} exactly",
+            pm.base.triangles,
+            pm.splits.len(),
+            mesh.triangle_count()
+        );
+    }
+}

@@ -6,7 +6,8 @@ use common::{cube, face_normal, grid, one_material, planar_uvs, sphere};
 use meshwalk_geom::{Vec2, Vec3};
 use meshwalk_mesh::{topology_stats, IndexedMesh, MaterialRange};
 use meshwalk_simplify::{
-    compare, simplify, CompareOptions, Placement, SimplifyError, SimplifyOptions, Stop, Target,
+    compare, progressive, simplify, CompareOptions, Placement, SimplifyError, SimplifyOptions,
+    Stop, Target,
 };
 
 fn run(mesh: &IndexedMesh, target: Target) -> meshwalk_simplify::Simplified {
@@ -531,4 +532,84 @@ fn optimal_placement_keeps_borders_in_place() {
     for (p, &v) in result.mesh.positions.iter().zip(&result.vertex_origin) {
         assert_eq!(*p, mesh.positions[v as usize]);
     }
+}
+
+/// Checks a progressive mesh: the unrefined level is the simplifier's result, every
+/// prefix of the split stream gives a valid mesh one collapse finer, and the whole
+/// stream gives back the input bit for bit.
+fn check_progressive(mesh: &IndexedMesh, target: Target) -> usize {
+    let options = SimplifyOptions {
+        target,
+        ..SimplifyOptions::default()
+    };
+    let pm = progressive(mesh, &options).unwrap();
+    assert_eq!(pm.base, simplify(mesh, &options).unwrap());
+    let (base, origin) = pm.refine(0);
+    assert_eq!((&base, &origin), (&pm.base.mesh, &pm.base.vertex_origin));
+    let mut triangles = base.triangle_count();
+    for k in 1..=pm.splits.len() {
+        let (level, _) = pm.refine(k);
+        level.validate().unwrap();
+        let added = level.triangle_count() - triangles;
+        assert_eq!(added, pm.splits[k - 1].restored.len(), "split {k}");
+        assert!((1..=2).contains(&added), "split {k} adds {added}");
+        triangles = level.triangle_count();
+    }
+    let (full, origin) = pm.refine(pm.splits.len());
+    assert_eq!(&full, mesh, "the full stream does not rebuild the input");
+    assert_eq!(origin, (0..mesh.vertex_count() as u32).collect::<Vec<_>>());
+    pm.splits.len()
+}
+
+#[test]
+fn a_progressive_sphere_rebuilds_exactly() {
+    let mesh = one_material(sphere(8, 12));
+    let splits = check_progressive(&mesh, Target::Triangles(8));
+    assert!(splits > 30, "{splits}");
+}
+
+/// A UV seam and two materials: splits restore the right attribute copy on each side.
+#[test]
+fn a_progressive_mesh_with_seams_and_materials_rebuilds_exactly() {
+    let mut mesh = grid(6, 4);
+    planar_uvs(&mut mesh);
+    let uvs = mesh.uvs.as_mut().unwrap();
+    let mut right_copy = std::collections::BTreeMap::new();
+    for v in 0..mesh.positions.len() as u32 {
+        let p = mesh.positions[v as usize];
+        if p.x == 3.0 {
+            right_copy.insert(v, mesh.positions.len() as u32);
+            mesh.positions.push(p);
+            uvs.push(Vec2::new(0.5 + p.x / 10.0, p.y / 10.0));
+        }
+    }
+    for t in 0..mesh.triangle_count() {
+        let right = mesh
+            .triangle(t)
+            .iter()
+            .any(|&i| mesh.positions[i as usize].x > 3.0);
+        if right {
+            for k in 0..3 {
+                if let Some(&r) = right_copy.get(&mesh.indices[3 * t + k]) {
+                    mesh.indices[3 * t + k] = r;
+                }
+            }
+        }
+    }
+    let half = mesh.triangle_count() as u32 / 2;
+    mesh.material_ranges = vec![
+        MaterialRange {
+            material: 0,
+            first_triangle: 0,
+            triangle_count: half,
+        },
+        MaterialRange {
+            material: 1,
+            first_triangle: half,
+            triangle_count: mesh.triangle_count() as u32 - half,
+        },
+    ];
+    mesh.validate().unwrap();
+    let splits = check_progressive(&mesh, Target::Triangles(4));
+    assert!(splits > 10, "{splits}");
 }
