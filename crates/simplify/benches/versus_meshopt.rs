@@ -11,7 +11,9 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use meshwalk_mesh::IndexedMesh;
-use meshwalk_simplify::{compare, simplify, CompareOptions, Simplified, SimplifyOptions, Target};
+use meshwalk_simplify::{
+    compare, simplify, CompareOptions, Placement, Simplified, SimplifyOptions, Target,
+};
 
 const MODELS: [&str; 5] = ["stanford-bunny", "fandisk", "rocker-arm", "spot", "beetle"];
 const RATIOS: [f32; 3] = [0.5, 0.25, 0.1];
@@ -61,9 +63,9 @@ fn machine() -> String {
 fn main() {
     let mut table = String::new();
     table.push_str(
-        "| model | target | meshwalk tris | meshwalk ms | meshopt tris | meshopt ms | time ratio | meshwalk Hausdorff % | meshopt Hausdorff % | meshwalk mean % | meshopt mean % |\n",
+        "| model | target | meshwalk tris | meshwalk ms | meshopt tris | meshopt ms | time ratio | meshwalk Hausdorff % | meshopt Hausdorff % | meshwalk mean % | meshopt mean % | optimal ms | optimal Hausdorff % | optimal mean % |\n",
     );
-    table.push_str("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    table.push_str("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     print!("{table}");
     let compare_options = CompareOptions::default();
     for name in MODELS {
@@ -76,7 +78,13 @@ fn main() {
                 ..SimplifyOptions::default()
             };
             // Interleaved, so that both see the same machine load.
+            let optimal_options = SimplifyOptions {
+                placement: Placement::Optimal,
+                ..options
+            };
             let mut ours: Option<Simplified> = None;
+            let mut optimal: Option<Simplified> = None;
+            let mut optimal_times = Vec::with_capacity(RUNS);
             let mut their_indices = Vec::new();
             let (mut our_times, mut their_times) =
                 (Vec::with_capacity(RUNS), Vec::with_capacity(RUNS));
@@ -95,7 +103,13 @@ fn main() {
                     None,
                 );
                 their_times.push(start.elapsed());
+                let start = Instant::now();
+                let result = simplify(&mesh, &optimal_options).expect("valid mesh");
+                optimal_times.push(start.elapsed());
+                optimal = Some(result);
             }
+            let optimal = optimal.expect("ran");
+            let optimal_ms = median(optimal_times);
             let ours = ours.expect("ran");
             let (our_ms, their_ms) = (median(our_times), median(their_times));
             let theirs = IndexedMesh {
@@ -105,8 +119,9 @@ fn main() {
             };
             let our_quality = compare(&mesh, &ours.mesh, &compare_options);
             let their_quality = compare(&mesh, &theirs, &compare_options);
+            let optimal_quality = compare(&mesh, &optimal.mesh, &compare_options);
             let row = format!(
-                "| {name} | {:.0} % | {} | {our_ms:.2} | {} | {their_ms:.2} | {:.2} | {:.4} | {:.4} | {:.4} | {:.4} |\n",
+                "| {name} | {:.0} % | {} | {our_ms:.2} | {} | {their_ms:.2} | {:.2} | {:.4} | {:.4} | {:.4} | {:.4} | {optimal_ms:.2} | {:.4} | {:.4} |\n",
                 ratio * 100.0,
                 ours.triangles,
                 theirs.indices.len() / 3,
@@ -115,6 +130,8 @@ fn main() {
                 their_quality.hausdorff * 100.0,
                 our_quality.mean * 100.0,
                 their_quality.mean * 100.0,
+                optimal_quality.hausdorff * 100.0,
+                optimal_quality.mean * 100.0,
             );
             print!("{row}");
             table.push_str(&row);
@@ -126,7 +143,9 @@ fn main() {
          call only, median of {RUNS} interleaved runs each; meshoptimizer through the `meshopt` \
          crate 0.6.2, positions only, no error limit. Hausdorff and mean: `compare` of each \
          output against the original ({} area samples + every vertex, both directions, seeded), \
-         % of the original's bbox diagonal. Time ratio = meshwalk / meshopt (≤ 1 is faster).\n\n\
+         % of the original's bbox diagonal. Time ratio = meshwalk / meshopt (≤ 1 is faster). \
+         meshwalk columns: endpoint placement (half-edge collapse, the default); optimal: \
+         `Placement::Optimal` (full collapse, eq. 5), timed in the same interleaved runs.\n\n\
          Machine: {}. (A shared machine; absolute times vary run to run, ratios less.)\n\n{table}",
         compare_options.area_samples,
         machine()
