@@ -51,23 +51,42 @@ fn mean_ns<T>(items: &[T], budget: Duration, mut f: impl FnMut(&T)) -> f64 {
     start.elapsed().as_nanos() as f64 / calls as f64
 }
 
-/// ns per call of `f`, the median over batches of 64 consecutive items, the whole of
-/// `items` repeated for at least `budget`: robust against the load spikes of a shared
-/// machine, where a plain mean is not.
-fn batch_median_ns<T>(items: &[T], budget: Duration, mut f: impl FnMut(&T)) -> f64 {
-    let start = Instant::now();
-    let mut per_call = Vec::new();
-    while start.elapsed() < budget || per_call.is_empty() {
-        for chunk in items.chunks(64) {
-            let t = Instant::now();
-            for item in chunk {
-                f(item);
+/// ns per call of each of two workloads: the median over batches of 64 consecutive
+/// items, the two measured in alternation (ten rounds each of `budget / 10`), so that a
+/// stretch of load from other processes falls on both — on a shared machine a plain
+/// mean is not robust.
+fn paired_batch_median_ns<A, B>(
+    a: &[A],
+    mut fa: impl FnMut(&A),
+    b: &[B],
+    mut fb: impl FnMut(&B),
+    budget: Duration,
+) -> (f64, f64) {
+    let (mut ta, mut tb) = (Vec::new(), Vec::new());
+    let round = budget / 10;
+    for _ in 0..10 {
+        for (times, run) in [(&mut ta, 0), (&mut tb, 1)] {
+            let start = Instant::now();
+            while start.elapsed() < round {
+                let n = if run == 0 { a.len() } else { b.len() };
+                for c in (0..n).step_by(64) {
+                    let t = Instant::now();
+                    let end = (c + 64).min(n);
+                    if run == 0 {
+                        a[c..end].iter().for_each(&mut fa);
+                    } else {
+                        b[c..end].iter().for_each(&mut fb);
+                    }
+                    times.push(t.elapsed().as_nanos() as f64 / (end - c) as f64);
+                }
             }
-            per_call.push(t.elapsed().as_nanos() as f64 / chunk.len() as f64);
         }
     }
-    per_call.sort_by(f64::total_cmp);
-    per_call[per_call.len() / 2]
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    (median(&mut ta), median(&mut tb))
 }
 
 /// Median ns of single calls.
@@ -184,17 +203,21 @@ fn collision_table(sizes: &[usize]) {
 
         let mut rng = Rng(0x1234_5678_9abc_def1 ^ target as u64);
         let segments = wall_segments(&city, 20_000, &mut rng);
-        let budget = Duration::from_millis(300);
-        let ours = batch_median_ns(&segments, budget, |s| {
-            black_box(index.segment_first_hit(black_box(s)));
-        });
         let rays: Vec<parry3d::query::Ray> = segments
             .iter()
             .map(|s| parry3d::query::Ray::new(to_parry(s.start), to_parry(s.delta())))
             .collect();
-        let parry = batch_median_ns(&rays, budget, |r| {
-            black_box(parry_mesh.cast_local_ray(black_box(r), 1.0, true));
-        });
+        let (ours, parry) = paired_batch_median_ns(
+            &segments,
+            |s| {
+                black_box(index.segment_first_hit(black_box(s)));
+            },
+            &rays,
+            |r| {
+                black_box(parry_mesh.cast_local_ray(black_box(r), 1.0, true));
+            },
+            Duration::from_millis(600),
+        );
         // Same answers (hit or not, and where) on every segment; where meshwalk and
         // parry3d differ, an f64 brute force says which is right.
         let (mut disagree, mut ours_wrong) = (0, 0);
@@ -327,42 +350,46 @@ fn culling_table() {
             boxes.iter().map(|b| 0.5 * (b.max.z - b.min.z)).collect(),
         );
         let mut out = Vec::with_capacity(n);
-        let mut visible = 0usize;
-        let soa = mean_ns(&frusta, Duration::from_millis(300), |f| {
-            out.clear();
-            for i in 0..n {
-                let mut inside = true;
-                for p in &f.planes {
-                    let d = p.normal.x * cx[i] + p.normal.y * cy[i] + p.normal.z * cz[i] + p.d;
-                    let r = p.normal.x.abs() * hx[i]
-                        + p.normal.y.abs() * hy[i]
-                        + p.normal.z.abs() * hz[i];
-                    if d + r < 0.0 {
-                        inside = false;
-                        break;
+        let mut soa_out: Vec<u32> = Vec::with_capacity(n);
+        let mut octree_out: Vec<u32> = Vec::with_capacity(n);
+        let (soa, ours) = paired_batch_median_ns(
+            &frusta,
+            |f| {
+                soa_out.clear();
+                for i in 0..n {
+                    let mut inside = true;
+                    for p in &f.planes {
+                        let d = p.normal.x * cx[i] + p.normal.y * cy[i] + p.normal.z * cz[i] + p.d;
+                        let r = p.normal.x.abs() * hx[i]
+                            + p.normal.y.abs() * hy[i]
+                            + p.normal.z.abs() * hz[i];
+                        if d + r < 0.0 {
+                            inside = false;
+                            break;
+                        }
+                    }
+                    if inside {
+                        soa_out.push(i as u32);
                     }
                 }
-                if inside {
-                    out.push(i as u32);
-                }
-            }
-            visible += out.len();
-            black_box(&out);
-        });
+                black_box(&soa_out);
+            },
+            &frusta,
+            |f| {
+                linear.cull(f, &mut octree_out);
+                black_box(&octree_out);
+            },
+            Duration::from_millis(600),
+        );
         let mut expected = 0usize;
         for f in &frusta {
             linear.cull(f, &mut out);
             expected += out.len();
         }
-        let ours = mean_ns(&frusta, Duration::from_millis(300), |f| {
-            linear.cull(f, &mut out);
-            black_box(&out);
-        });
         let linked = mean_ns(&frusta, Duration::from_millis(300), |f| {
             tree.cull(f, &mut out);
             black_box(&out);
         });
-        let _ = visible;
         println!(
             "| {n} | {:.1} % | {:.1} | {:.1} | {:.1}× | {:.1} |",
             100.0 * expected as f64 / (frusta.len() * n) as f64,

@@ -468,19 +468,41 @@ impl CollisionIndex {
     }
 
     pub(crate) fn hit(&self, origin: Vec3, direction: Vec3, t: f32, i: u32) -> Hit {
-        let (object, triangle, tri) = self.resolve(i);
-        let point = origin + direction * t;
-        let mut normal = tri.normal().unwrap_or(Vec3::Y);
-        if normal.dot(direction) > 0.0 {
-            normal = -normal;
-        }
+        let (object, triangle, _) = self.resolve(i);
+        let (point, distance, normal) = self.hit_geometry(origin, direction, t, i);
         Hit {
             object,
             triangle,
             point,
-            distance: (direction * t).length(),
+            distance,
             normal,
         }
+    }
+
+    /// Point, distance and normal (turned towards the origin) of a hit, without naming
+    /// its object: what the walker needs.
+    #[inline]
+    pub(crate) fn hit_geometry(
+        &self,
+        origin: Vec3,
+        direction: Vec3,
+        t: f32,
+        i: u32,
+    ) -> (Vec3, f32, Vec3) {
+        let point = origin + direction * t;
+        let mut normal = self.tri(i).normal().unwrap_or(Vec3::Y);
+        if normal.dot(direction) > 0.0 {
+            normal = -normal;
+        }
+        (point, (direction * t).length(), normal)
+    }
+
+    /// [`CollisionIndex::segment_first_hit`]'s point, distance and normal.
+    #[inline]
+    pub(crate) fn segment_first_geometry(&self, segment: &Segment) -> Option<(Vec3, f32, Vec3)> {
+        let delta = segment.delta();
+        let (t, tri) = self.first_along(segment.start, delta, false)?;
+        Some(self.hit_geometry(segment.start, delta, t, tri))
     }
 
     /// The first hit of a picking ray within `max_distance` metres.

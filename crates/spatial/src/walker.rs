@@ -145,9 +145,11 @@ impl Walker {
             let mut first: Option<(f32, Vec3)> = None;
             for offset in [Vec3::ZERO, knee] {
                 let start = pos + offset;
-                if let Some(hit) = index.segment_first_hit(&Segment::new(start, start + reach)) {
-                    if first.is_none_or(|(d, _)| hit.distance < d) {
-                        first = Some((hit.distance, hit.normal));
+                if let Some((_, distance, normal)) =
+                    index.segment_first_geometry(&Segment::new(start, start + reach))
+                {
+                    if first.is_none_or(|(d, _)| distance < d) {
+                        first = Some((distance, normal));
                     }
                 }
             }
@@ -284,10 +286,10 @@ impl Walker {
         let o = &self.options;
         let feet = pos.y - o.eye_height_m;
         let bottom = pos - Vec3::new(0.0, o.eye_height_m + o.max_drop_m, 0.0);
-        let Some(ground) = index.segment_first_hit(&Segment::new(pos, bottom)) else {
+        let Some((ground, _, _)) = index.segment_first_geometry(&Segment::new(pos, bottom)) else {
             return eye;
         };
-        let floor = ground.point.y;
+        let floor = ground.y;
         if floor > feet + o.step_height_m + KNEE_ABOVE_STEP_M {
             return eye;
         }
