@@ -513,6 +513,8 @@ export class Viewer {
       canvas.setPointerCapture?.(e.pointerId);
       g.down(e.pointerId, e.clientX, e.clientY, e.timeStamp, kind(e));
       e.preventDefault();
+      // The long press fires on time even when frames are slow (the frame loop ticks too).
+      setTimeout(() => g.tick(performance.now()), g.config.longPressMs + 20);
     });
     canvas.addEventListener('pointermove', (e) => {
       // Coalesced events would give finer drags; the last position is all we need.
@@ -520,8 +522,12 @@ export class Viewer {
     });
     const end = (e: PointerEvent): void => g.up(e.pointerId, e.clientX, e.clientY, e.timeStamp);
     canvas.addEventListener('pointerup', end);
-    canvas.addEventListener('pointercancel', (e) => g.cancel(e.pointerId));
-    canvas.addEventListener('contextmenu', (e) => e.preventDefault());
+    canvas.addEventListener('pointercancel', (e) => g.cancel(e.pointerId, e.timeStamp));
+    canvas.addEventListener('contextmenu', (e) => {
+      // A phone's own long press: ours, if the finger is still and held long enough.
+      g.tick(e.timeStamp);
+      e.preventDefault();
+    });
     // iOS Safari still scrolls and zooms on touchmove unless the default is prevented.
     canvas.addEventListener('touchmove', (e) => e.preventDefault(), { passive: false });
     canvas.addEventListener('gesturestart', (e) => e.preventDefault());

@@ -144,9 +144,14 @@ export class GestureTracker {
     }
   }
 
-  cancel(id: number): void {
+  /**
+   * The browser took the pointer away (on phones, often its own long-press handling,
+   * right at our threshold): a finger already held still long enough is a long press.
+   */
+  cancel(id: number, t: number): void {
     const i = this.find(id);
     if (i < 0) return;
+    if (this.contacts.length === 1) this.tick(t);
     this.contacts.splice(i, 1);
     this.walk = 0;
     this.state = this.contacts.length === 0 ? 'idle' : 'rest';

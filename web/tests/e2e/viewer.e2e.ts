@@ -208,8 +208,7 @@ describe('phone viewer', () => {
       await desktop.page.mouse.down();
       await desktop.page.mouse.move(cx + 200, cy, { steps: 8 });
       await desktop.page.mouse.up();
-      await sleep(200);
-      expect(await desktop.page.evaluate(() => window.meshwalk!.heading)).not.toBeCloseTo(h0, 1);
+      await desktop.page.waitForFunction((h) => Math.abs(window.meshwalk!.heading - h) > 1, h0, { timeout: 5000 });
       const p1 = await desktop.page.evaluate(() => window.meshwalk!.position as V3);
       expect(Math.hypot(p1[0] - p0[0], p1[2] - p0[2])).toBeLessThan(0.01);
       expect(desktop.errors).toEqual([]);

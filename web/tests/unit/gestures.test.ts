@@ -117,11 +117,22 @@ describe('gesture state machine', () => {
     expect(events).toEqual(['long 5,5']);
   });
 
+  it('a cancel after a still hold of 500 ms is still a long press (the browser took over)', () => {
+    const { g, events } = tracker();
+    g.down(1, 50, 60, 0, 'touch');
+    g.cancel(1, 520); // no frame ticked in between
+    expect(events).toEqual(['long 50,60']);
+    g.down(2, 50, 60, 1000, 'touch');
+    g.cancel(2, 1200);
+    expect(events).toEqual(['long 50,60']);
+    expect(g.state).toBe('idle');
+  });
+
   it('cancel and reset drop the pointers', () => {
     const { g } = tracker();
     g.down(1, 0, 500, 0, 'touch');
     g.move(1, 0, 300, 10);
-    g.cancel(1);
+    g.cancel(1, 20);
     expect(g.state).toBe('idle');
     expect(g.walk).toBe(0);
     g.down(1, 0, 0, 20, 'touch');
