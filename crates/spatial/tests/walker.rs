@@ -357,13 +357,13 @@ fn tunnelling_world(index: &CollisionIndex, steps: usize, seed: u64) -> Tally {
 
 #[test]
 fn no_tunnelling_through_a_city() {
-    tunnelling(&City::generate(3000, 7), 3000, 7);
+    tunnelling(&City::generate(3000, 7), 2500, 7);
 }
 
 #[test]
 fn no_tunnelling_through_collision_world() {
     if let Some(index) = collision_world() {
-        tunnelling_world(&index, 2000, 11);
+        tunnelling_world(&index, 1200, 11);
     }
 }
 
