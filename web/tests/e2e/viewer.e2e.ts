@@ -217,6 +217,22 @@ describe('phone viewer', () => {
     }
   });
 
+  it('stops drawing while the tab is hidden and resumes when it is shown', async () => {
+    const setHidden = (hidden: boolean) =>
+      phone.page.evaluate((h) => {
+        Object.defineProperty(document, 'hidden', { value: h, configurable: true });
+        Object.defineProperty(document, 'visibilityState', { value: h ? 'hidden' : 'visible', configurable: true });
+        document.dispatchEvent(new Event('visibilitychange'));
+      }, hidden);
+    await setHidden(true);
+    await sleep(200);
+    const f0 = await phone.page.evaluate(() => window.meshwalk!.stats.frame);
+    await sleep(700);
+    expect(await phone.page.evaluate(() => window.meshwalk!.stats.frame)).toBe(f0);
+    await setHidden(false);
+    await phone.page.waitForFunction((f) => window.meshwalk!.stats.frame > f + 3, f0, { timeout: 5000 });
+  });
+
   it('keeps working through a WebGL context loss', async () => {
     await phone.page.evaluate(() => {
       const gl = (document.getElementById('view') as HTMLCanvasElement).getContext('webgl2')!;
