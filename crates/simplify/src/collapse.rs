@@ -318,16 +318,37 @@ impl Engine {
         best
     }
 
-    /// Cost of collapsing x onto y: (key with the feature weight, raw cost).
+    /// Cost of collapsing x onto y: (key, raw cost). The key ranks the collapse: the
+    /// raw cost (a weighted *mean* squared distance) times w_x^(1 − α) — the added
+    /// error over w_x^α rather than w_x — and times the feature weight when x is a
+    /// feature vertex.
+    ///
+    /// α, the power of the moved vertex's accumulated weight w_x that a collapse's added
+    /// error is divided by to rank it: 3/4 for half-edge collapses, 1/2 for full ones
+    /// (computed as w_x^(1 − α) times the mean, with square roots). α = 1 ranks by the
+    /// weighted mean squared distance (meshoptimizer), which lets a vertex that has already
+    /// absorbed much surface keep moving cheaply — its own planes dilute each new one —
+    /// and concentrates error where collapses pile up; α = 0 ranks by the summed error and
+    /// over-protects large merged regions. In between spreads collapses more evenly over
+    /// the surface, which is what bounds the Hausdorff error. Measured with `compare` on
+    /// the five benchmark models at 25 % and 10 % (geometric mean of our Hausdorff over
+    /// meshoptimizer's): endpoint 0.91 at α = 1, 0.79 at 3/4, 0.88 at 1/2; optimal 0.80
+    /// at 1, 0.70 at 3/4, 0.65 at 1/2. `Simplified::error` and `Target::MaxError` use the
+    /// mean (α = 1) regardless.
     #[inline]
     fn cost(&self, x: u32, y: u32) -> (f64, f64) {
         let (_, raw) = self.placement(x, y);
-        let key = if self.flags[x as usize] & FEATURE != 0 {
-            raw * self.feature_weight
-        } else {
-            raw
-        };
-        (key, raw)
+        let w = self.quadric[x as usize].weight;
+        let mut key = raw
+            * if self.optimal {
+                w.sqrt()
+            } else {
+                w.sqrt().sqrt()
+            };
+        if self.flags[x as usize] & FEATURE != 0 {
+            key *= self.feature_weight;
+        }
+        (if key.is_finite() { key } else { raw }, raw)
     }
 
     /// x's cheapest collapse over its neighbours at the pass start. Exact ties (flat
