@@ -12,8 +12,15 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(1000);
     let city = City::generate(n, 1);
+    let inputs = city.inputs();
+    let cpu = || {
+        let t = rustix::time::clock_gettime(rustix::time::ClockId::ThreadCPUTime);
+        t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+    };
     let t = Instant::now();
-    let index = CollisionIndex::build(&city.inputs(), &CollisionOptions::default()).unwrap();
+    let c0 = cpu();
+    let index = CollisionIndex::build(&inputs, &CollisionOptions::default()).unwrap();
+    eprintln!("build CPU {:.1} ms", (cpu() - c0) * 1e3);
     let mesh: usize = city
         .objects
         .iter()

@@ -116,11 +116,10 @@ impl Bin {
     }
 }
 
-/// Builds over the boxes of `n` triangles; returns the nodes and the triangle order the
+/// Builds over the boxes (`box_of(i)`) of `n` triangles; returns the nodes and the triangle order the
 /// leaves refer to. Binned SAH on a primitive array partitioned in place (sequential
 /// passes, no index chasing), each node's bounds carried down from its parent's bins.
-pub(crate) fn build(boxes: &[Aabb]) -> (Vec<BvhNode>, Vec<u32>) {
-    let n = boxes.len();
+pub(crate) fn build(n: usize, box_of: impl Fn(usize) -> Aabb) -> (Vec<BvhNode>, Vec<u32>) {
     let mut nodes = Vec::with_capacity((n / 3).max(1));
     nodes.push(BvhNode {
         bounds: Aabb::EMPTY,
@@ -130,11 +129,7 @@ pub(crate) fn build(boxes: &[Aabb]) -> (Vec<BvhNode>, Vec<u32>) {
     if n == 0 {
         return (nodes, Vec::new());
     }
-    let mut prims: Vec<Prim> = boxes
-        .iter()
-        .enumerate()
-        .map(|(i, b)| Prim::new(b, i as u32))
-        .collect();
+    let mut prims: Vec<Prim> = (0..n).map(|i| Prim::new(&box_of(i), i as u32)).collect();
     let mut root = EMPTY_BIN;
     for p in &prims {
         root.add(p);

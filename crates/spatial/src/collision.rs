@@ -153,7 +153,6 @@ impl CollisionIndex {
         u32::try_from(total_vertices).map_err(|_| BuildError::TooManyTriangles)?;
         // Global vertex indices (objects' positions concatenated) per kept triangle.
         let mut input_tris: Vec<[u32; 3]> = Vec::new();
-        let mut boxes: Vec<Aabb> = Vec::new();
         let mut tri_ids = Vec::new();
         let mut object_starts = Vec::with_capacity(objects.len() + 1);
         let mut global = 0usize;
@@ -185,10 +184,6 @@ impl CollisionIndex {
                 }
                 if Triangle::new(v[0], v[1], v[2]).scaled_normal() != Vec3::ZERO {
                     input_tris.push([t[0], t[1], t[2]].map(|i| i + vertex_base));
-                    boxes.push(Aabb::new(
-                        v[0].min(v[1]).min(v[2]),
-                        v[0].max(v[1]).max(v[2]),
-                    ));
                     tri_ids.push(u32::try_from(global).map_err(|_| BuildError::TooManyTriangles)?);
                 }
                 global += 1;
@@ -197,7 +192,16 @@ impl CollisionIndex {
         }
         object_starts.push(u32::try_from(global).map_err(|_| BuildError::TooManyTriangles)?);
 
-        let bounds = boxes.iter().fold(Aabb::EMPTY, |acc, b| acc.union(b));
+        let box_of = |i: usize| {
+            let [a, b, c] = input_tris[i].map(|v| all_positions[v as usize]);
+            Aabb::new(a.min(b).min(c), a.max(b).max(c))
+        };
+        let (mut bvh, order) = bvh::build(input_tris.len(), box_of);
+        let bounds = if input_tris.is_empty() {
+            Aabb::EMPTY
+        } else {
+            bvh[0].bounds
+        };
         let bounds = if bounds.is_empty() {
             Aabb::new(Vec3::ZERO, Vec3::ZERO)
         } else {
@@ -209,11 +213,9 @@ impl CollisionIndex {
             let corners = |i: usize| input_tris[i].map(|v| all_positions[v as usize]);
             auto_cell_size(input_tris.len(), &corners, &bounds)
         });
-        let (mut bvh, order) = bvh::build(&boxes);
         if input_tris.is_empty() {
             bvh[0].bounds = bounds;
         }
-        drop(boxes);
         // Triangles in leaf order; vertices renumbered by first use, so that the
         // triangles of a leaf or a cell and their corners sit together in memory.
         let mut renumber = vec![u32::MAX; all_positions.len()];

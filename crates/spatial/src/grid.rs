@@ -148,11 +148,9 @@ impl Grid {
         let ncols = (nx as usize) * (nz as usize);
         let mut ground = vec![f32::INFINITY; ncols];
         let mut top = vec![f32::NEG_INFINITY; ncols];
-        let mut boxes = Vec::with_capacity(count);
         for i in 0..count {
             let t = corners(i);
             let b = Aabb::new(t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]));
-            boxes.push(b);
             let (x0, x1) = col_range(b.min.x, b.max.x, nx, origin.x);
             let (z0, z1) = col_range(b.min.z, b.max.z, nz, origin.z);
             for z in z0..=z1 {
@@ -192,9 +190,10 @@ impl Grid {
         drop((ground, top));
         let step = Vec3::new(cell, layer, cell);
         let margin = step * CELL_MARGIN;
-        let for_each_cell = |i: usize, b: &Aabb, f: &mut dyn FnMut(usize, u32)| {
+        let for_each_cell = |i: usize, f: &mut dyn FnMut(usize, u32)| {
             let t = corners(i);
             let tri = Triangle::new(t[0], t[1], t[2]);
+            let b = &Aabb::new(t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]));
             let (x0, x1) = col_range(b.min.x, b.max.x, nx, origin.x);
             let (z0, z1) = col_range(b.min.z, b.max.z, nz, origin.z);
             let (y0, y1) = range(b.min.y, b.max.y, ny, origin.y, inv_layer);
@@ -240,12 +239,11 @@ impl Grid {
         // (cell, triangle) pairs — cell as column · most + layer — then a counting sort.
         let most_us = most.max(1) as usize;
         let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(count);
-        for (i, b) in boxes.iter().enumerate() {
-            for_each_cell(i, b, &mut |c, k| {
+        for i in 0..count {
+            for_each_cell(i, &mut |c, k| {
                 pairs.push(((c * most_us + k as usize) as u32, i as u32));
             });
         }
-        drop(boxes);
         let mut starts = vec![0u32; ncols * most_us + 1];
         for &(cell, _) in &pairs {
             starts[cell as usize + 1] += 1;
