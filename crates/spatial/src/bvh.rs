@@ -1,6 +1,8 @@
 //! Bounding volume hierarchy over every triangle: the picking structure (picking is not
 //! height-limited) and the fallback for walker queries that leave the collision grid's
-//! height band. Binary, binned-SAH built, leaves of at most [`MAX_LEAF`] triangles;
+//! height band. Binary; the top levels split by Morton code, ranges of at most
+//! `SAH_RANGE` triangles by binned SAH; leaves of at most [`MAX_LEAF`] triangles (any
+//! range of `MIN_LEAF` or fewer is one);
 //! the two children of a node are adjacent, and always stored after their parent (the
 //! loader relies on that to rule out cycles).
 

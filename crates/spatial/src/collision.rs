@@ -9,6 +9,12 @@
 //! few cells along them — the paper's point broad phase, the eye's cell found by
 //! arithmetic instead of 8 box tests — and a BVH over every triangle, which answers
 //! picking rays and any segment that leaves the grid's height band.
+//!
+//! Both refer to one copy of the triangles: vertex positions (renumbered in BVH order,
+//! so that the corners of a leaf's or a cell's triangles sit together) and three u32
+//! vertex indices per triangle, in BVH leaf order. A walker query is allocation-free
+//! and divides nothing on its usual path (a segment inside the scene's bounds and one
+//! cell).
 
 use meshwalk_geom::{moller_trumbore, Aabb, Ray, Segment, Triangle, Vec3};
 use thiserror::Error;

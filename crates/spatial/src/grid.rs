@@ -1,6 +1,7 @@
 //! The paper's height-limited collision cells (§3.2).
 //!
-//! Space is cut into cubes of edge `cell`; a *column* is the stack of cubes over one
+//! Space is cut into boxes `cell` wide in x and z and `layer` tall (flatter than wide,
+//! since a walker's segments are horizontal); a *column* is the stack of cells over one
 //! (x, z) square. A walker of eye height H_p cannot touch what is far above the ground,
 //! so in each column cells exist only from the column's ground (the lowest point of any
 //! triangle over it) up to H_r = max(H_p, H_o) above it: tall buildings produce few
@@ -10,7 +11,9 @@
 //! height limit saves memory without ever missing a wall.
 //!
 //! A triangle is stored in every cell it overlaps: the paper's three-axis projection
-//! test first, then the exact separating-axis test, against the cell grown by a small
+//! test first, then the exact separating-axis test (in 2-D for a triangle lying in a
+//! coordinate plane; a corner inside the cell settles it at once), against the cell
+//! grown by a small
 //! margin so that a segment crossing a cell corner, which float rounding may walk past,
 //! still meets the triangle in a cell it visits.
 //!
