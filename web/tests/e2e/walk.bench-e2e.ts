@@ -138,6 +138,8 @@ it('culling + LOD make the scripted walk ≥ 3× faster; the first coarse view c
     const s = window.meshwalk!.stats;
     return { total: s.memoryBytes, gpu: s.gpuBytes, wasm: s.wasmBytes, jsHeap: s.jsHeapBytes };
   });
+  const cullingOnly = await measure(phone, walk, true, false);
+  const lodOnly = await measure(phone, walk, false, true);
   const off = await measure(phone, walk, false, false);
   const memory = await phone.page.evaluate(() => window.meshwalk!.stats.memoryBytes);
   await phone.close();
@@ -148,6 +150,8 @@ it('culling + LOD make the scripted walk ≥ 3× faster; the first coarse view c
     waypoints: walk.length,
     framesPerWaypoint: FRAMES,
     cullingAndLodOn: on,
+    cullingOnly,
+    lodOnly,
     cullingAndLodOff: off,
     speedup: off.meanMs / on.meanMs,
     firstCoarseViewMs: { median: firstViewMs, runs: firstViews },
