@@ -1,5 +1,6 @@
 //! meshwalk's simplifier next to meshoptimizer's `meshopt_simplify`, same input, same
-//! triangle target, single thread, simplification call only; median of 7 runs.
+//! triangle target, single thread, simplification call only; median of 11 runs (and the same
+//! for `Placement::Optimal`).
 //!
 //! `cargo bench -p meshwalk-simplify --bench versus_meshopt`
 //!
@@ -17,7 +18,7 @@ use meshwalk_simplify::{
 
 const MODELS: [&str; 5] = ["stanford-bunny", "fandisk", "rocker-arm", "spot", "beetle"];
 const RATIOS: [f32; 3] = [0.5, 0.25, 0.1];
-const RUNS: usize = 7;
+const RUNS: usize = 11;
 
 fn median(mut times: Vec<Duration>) -> f64 {
     times.sort_unstable();
