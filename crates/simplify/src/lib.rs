@@ -58,10 +58,11 @@ pub const DEFAULT_CREASE_ANGLE_DEG: f32 = 40.0;
 
 /// Default W_a (the paper's contour weight). A feature vertex moves only once the smooth
 /// regions around it cost three times as much. Measured by `compare` on the benchmark
-/// models (BENCHMARKS.md): 10 spent so much of the triangle budget on seams and creases
-/// that the smooth parts went coarse (spot's and beetle's Hausdorff 1.3–1.5× that at 3);
-/// 1 and 1.5 lose fandisk's creases and spot's silhouette; 2–3 is the flat optimum and 3
-/// the one whose worst model is least bad.
+/// models at 25 % and 10 % (BENCHMARKS.md; geometric mean of our Hausdorff over
+/// meshoptimizer's): 10 spent so much of the triangle budget on seams and creases that
+/// the smooth parts went coarse (spot's and beetle's Hausdorff 1.3–1.5× that at 3); 1 and
+/// 1.5 lose fandisk's creases and spot's silhouette; 2 gives 0.81, 3 gives 0.79, 4 0.81,
+/// 5 0.84.
 pub const DEFAULT_FEATURE_WEIGHT: f32 = 3.0;
 
 /// When to stop collapsing.
