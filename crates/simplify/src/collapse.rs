@@ -173,6 +173,9 @@ pub(crate) struct Engine {
     optimal: bool,
     /// Where the collapse that the last successful [`Engine::valid`] checked puts u.
     placed: DVec3,
+    /// Scratch for [`Engine::valid`]: w's live triangles off the edge, as (corner, the
+    /// other two current vertices).
+    w_fan: Vec<(u32, u32, u32)>,
     record: bool,
     log: Vec<Undo>,
 }
@@ -258,6 +261,7 @@ impl Engine {
             keep_seams: settings.keep_seams,
             optimal: settings.optimal,
             placed: DVec3::ZERO,
+            w_fan: Vec::with_capacity(32),
             record: settings.record,
             log: Vec::new(),
             topo,
@@ -455,8 +459,10 @@ impl Engine {
         self.map.clear();
         let ca = &self.topo.corner_attribute;
 
-        // The triangles on the edge w–u; each pairs one copy of w with one of u.
+        // The triangles on the edge w–u; each pairs one copy of w with one of u. The
+        // others are kept (remapped) for the tests below.
         let (mut shared, mut w_live) = (0, 0);
+        self.w_fan.clear();
         for i in 0..self.fans.of(w).len() {
             let e = self.fans.of(w)[i];
             let Some((a, b)) = self.live_others(e) else {
@@ -466,7 +472,9 @@ impl Engine {
             w_live += 1;
             self.mark[a as usize] = s;
             self.mark[b as usize] = s;
-            if a == u || b == u {
+            if a != u && b != u {
+                self.w_fan.push((c, a, b));
+            } else {
                 shared += 1;
                 let (c1, c2) = Topology::others(c);
                 let to = ca[if a == u { c1 } else { c2 }];
@@ -515,15 +523,8 @@ impl Engine {
         let pu = self.target[u as usize].position;
         let (p, _) = self.placement(w, u);
         self.placed = p;
-        for i in 0..self.fans.of(w).len() {
-            let e = self.fans.of(w)[i];
-            let Some((a, b)) = self.live_others(e) else {
-                continue;
-            };
-            if a == u || b == u {
-                continue;
-            }
-            let c = e.corner;
+        for i in 0..self.w_fan.len() {
+            let (c, a, b) = self.w_fan[i];
             // Every copy of w must move with a copy of u, or its chart would tear —
             // unless tearing was allowed, and the copy takes the first shared one's.
             let copy = self.topo.corner_attribute[c as usize];
@@ -602,14 +603,21 @@ impl Engine {
         self.refused[u as usize] = false;
         self.dirty[u as usize] = true;
         self.dirty[w as usize] = true;
-        for v in [w, u] {
-            for i in 0..self.fans.of(v).len() {
-                let e = self.fans.of(v)[i];
-                for y in [e.next, e.prev] {
-                    let y = self.vertex_remap[y as usize] as usize;
-                    self.refused[y] = false;
-                    self.dirty[y] = true;
-                }
+        // Every current neighbour of w or u: w's triangles off the edge (from
+        // `valid`'s scratch) and all of u's (which include the edge's opposite vertices).
+        for i in 0..self.w_fan.len() {
+            let (_, a, b) = self.w_fan[i];
+            for y in [a, b] {
+                self.refused[y as usize] = false;
+                self.dirty[y as usize] = true;
+            }
+        }
+        for i in 0..self.fans.of(u).len() {
+            let e = self.fans.of(u)[i];
+            for y in [e.next, e.prev] {
+                let y = self.vertex_remap[y as usize] as usize;
+                self.refused[y] = false;
+                self.dirty[y] = true;
             }
         }
     }
