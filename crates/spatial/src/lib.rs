@@ -33,10 +33,12 @@ mod linear_octree;
 pub mod lod;
 mod octree;
 mod pick;
+mod walk_trace;
 mod walker;
 
 pub use blob::BlobError;
 pub use collision::{BuildError, CollisionIndex, CollisionOptions, Hit, MeshInput};
 pub use linear_octree::{LinearNode, LinearOctree};
 pub use octree::{Octree, OctreeError, OctreeOptions, MAX_DEPTH};
+pub use walk_trace::{TraceError, WalkTrace};
 pub use walker::{Walker, WalkerError, WalkerOptions};

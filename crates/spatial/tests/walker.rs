@@ -7,7 +7,9 @@ mod common;
 use common::Rng;
 use meshwalk_geom::Vec3;
 use meshwalk_spatial::city::City;
-use meshwalk_spatial::{CollisionIndex, CollisionOptions, MeshInput, Walker, WalkerOptions};
+use meshwalk_spatial::{
+    CollisionIndex, CollisionOptions, MeshInput, WalkTrace, Walker, WalkerOptions,
+};
 
 /// Quads as (positions, indices), two triangles each.
 #[derive(Default)]
@@ -470,51 +472,11 @@ fn trace_scene(name: &str) -> CollisionIndex {
     s.index()
 }
 
-/// A walk trace: `scene NAME`, `start X Y Z T`, `input T VX VZ` lines (a frame at time
-/// T s whose input velocity, m/s, was held since the previous frame) and `end X Y Z`,
-/// the eye after the last frame — compared bit for bit (f32 decimals as Rust prints
-/// them, which read back to the same bits). `#` starts a comment.
-struct Trace {
-    scene: String,
-    start: Vec3,
-    start_time: f32,
-    inputs: Vec<(f32, Vec3)>,
-    end: Option<Vec3>,
-}
-
-fn parse_trace(text: &str) -> Trace {
-    let mut trace = Trace {
-        scene: String::new(),
-        start: Vec3::ZERO,
-        start_time: 0.0,
-        inputs: Vec::new(),
-        end: None,
-    };
-    for line in text.lines() {
-        let line = line.split('#').next().unwrap().trim();
-        let mut words = line.split_whitespace();
-        let Some(key) = words.next() else { continue };
-        if key == "scene" {
-            trace.scene = words.collect::<Vec<_>>().join(" ");
-            continue;
-        }
-        let nums: Vec<f32> = words.map(|w| w.parse().unwrap()).collect();
-        match (key, nums.as_slice()) {
-            ("start", &[x, y, z, t]) => {
-                trace.start = Vec3::new(x, y, z);
-                trace.start_time = t;
-            }
-            ("input", &[t, vx, vz]) => trace.inputs.push((t, Vec3::new(vx, 0.0, vz))),
-            ("end", &[x, y, z]) => trace.end = Some(Vec3::new(x, y, z)),
-            _ => panic!("bad trace line {line:?}"),
-        }
-    }
-    trace
-}
-
 /// Replays every trace in tests/traces/ and checks its end bit for bit (and that no
-/// frame crossed a wall). `MESHWALK_BLESS_TRACES=1` rewrites the `end` lines instead,
-/// after a deliberate change to the walker.
+/// frame crossed a wall). Beside each trace lies its scene's collision blob, from which
+/// the viewer's tests replay the same trace in WebAssembly (web/tests/unit/replay.test.ts);
+/// this test keeps the blobs equal to the scenes. `MESHWALK_BLESS_TRACES=1` rewrites the
+/// `end` lines and the blobs instead, after a deliberate change to the walker or the blob.
 #[test]
 fn walk_replays_match_their_traces() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/traces");
@@ -529,26 +491,32 @@ fn walk_replays_match_their_traces() {
     let w = walker();
     for path in names {
         let text = std::fs::read_to_string(&path).unwrap();
-        let trace = parse_trace(&text);
+        let trace = WalkTrace::parse(&text).unwrap();
         let index = trace_scene(&trace.scene);
+        let blob_path = path.with_file_name(format!("{}.collision.bin", trace.scene));
+        if bless {
+            std::fs::write(&blob_path, index.to_bytes()).unwrap();
+        } else {
+            let committed = std::fs::read(&blob_path).unwrap_or_default();
+            assert!(
+                committed == index.to_bytes(),
+                "{} is stale: run MESHWALK_BLESS_TRACES=1 cargo test -p meshwalk-spatial --test walker",
+                blob_path.display()
+            );
+        }
         let mut previous = trace.start;
-        let end = w.replay(
-            &index,
-            trace.start,
-            trace.start_time,
-            &trace.inputs,
-            |eye| {
-                assert!(
-                    !index.is_blocked(previous, eye),
-                    "{}: {previous} -> {eye} crossed a wall",
-                    path.display()
-                );
-                previous = eye;
-            },
-        );
+        let end = trace.replay(&w, &index, |eye| {
+            assert!(
+                !index.is_blocked(previous, eye),
+                "{}: {previous} -> {eye} crossed a wall",
+                path.display()
+            );
+            previous = eye;
+        });
         // The same replay twice gives the same bits.
         assert_eq!(
-            w.replay(&index, trace.start, trace.start_time, &trace.inputs, |_| {})
+            trace
+                .replay(&w, &index, |_| {})
                 .to_array()
                 .map(f32::to_bits),
             end.to_array().map(f32::to_bits)
