@@ -36,6 +36,8 @@
 //! assert_eq!(core.cull(true, false), 4);
 //! ```
 
+mod replay;
+
 use meshwalk_geom::{Aabb, DepthRange, Frustum, Mat4, Ray, Segment, Vec3};
 use meshwalk_spatial::lod::{select_level, LodCamera};
 use meshwalk_spatial::{CollisionIndex, Hit, LinearOctree, Walker, WalkerOptions};
