@@ -2,6 +2,7 @@
 //! algorithm lives in the library crates.
 
 mod build;
+mod compare;
 mod convert;
 mod demo;
 mod info;
@@ -30,6 +31,9 @@ enum Command {
     Convert(convert::ConvertArgs),
     /// Simplify every object of a model (QEM half-edge collapse, feature edges kept).
     Simplify(simplify::SimplifyArgs),
+    /// Measure how far one model's surface lies from another's (symmetric Hausdorff and
+    /// mean distance, as fractions of the first model's bounding-box diagonal).
+    Compare(compare::CompareArgs),
     /// Serve a site folder over HTTP, on this machine or (with --host 0.0.0.0) the LAN.
     Serve(serve::ServeArgs),
     /// Build a static walkthrough site from models: LODs, octree, collision, viewer.
@@ -47,6 +51,7 @@ fn main() -> ExitCode {
         Command::Build(args) => build::run(&args),
         Command::Demo(args) => demo::run(&args),
         Command::Simplify(args) => simplify::run(&args),
+        Command::Compare(args) => compare::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

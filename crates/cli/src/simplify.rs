@@ -5,7 +5,7 @@ use anyhow::bail;
 use clap::Args;
 use meshwalk_mesh::Scene;
 use meshwalk_simplify::{
-    simplify, SimplifyOptions, Target, DEFAULT_CREASE_ANGLE_DEG, DEFAULT_FEATURE_WEIGHT,
+    simplify, Placement, SimplifyOptions, Target, DEFAULT_CREASE_ANGLE_DEG, DEFAULT_FEATURE_WEIGHT,
 };
 
 use crate::load_args::LoadArgs;
@@ -36,6 +36,11 @@ pub struct SimplifyArgs {
     /// crease, material border, UV or normal seam) than an ordinary one.
     #[arg(long, default_value_t = DEFAULT_FEATURE_WEIGHT)]
     pub feature_weight: f32,
+    /// Where a collapsed edge's vertex goes: onto one of its endpoints (half-edge
+    /// collapse: the result keeps a subset of the original vertices, with their UVs and
+    /// normals) or to the point of least quadric error (smaller error, new positions).
+    #[arg(long, value_enum, default_value_t = PlacementArg::Endpoint)]
+    pub placement: PlacementArg,
     /// Edges whose faces meet at more than this dihedral angle (degrees) are creases.
     #[arg(long, default_value_t = DEFAULT_CREASE_ANGLE_DEG)]
     pub crease_angle: f32,
@@ -44,6 +49,15 @@ pub struct SimplifyArgs {
     pub force: bool,
     #[command(flatten)]
     pub load: LoadArgs,
+}
+
+/// The `--placement` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlacementArg {
+    /// Half-edge collapse, the paper's choice.
+    Endpoint,
+    /// Full collapse to the quadric's minimiser (eq. 5).
+    Optimal,
 }
 
 pub fn run(args: &SimplifyArgs) -> anyhow::Result<()> {
@@ -120,6 +134,10 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
             target: object_target,
             feature_weight: args.feature_weight,
             crease_angle_deg: args.crease_angle,
+            placement: match args.placement {
+                PlacementArg::Endpoint => Placement::Endpoint,
+                PlacementArg::Optimal => Placement::Optimal,
+            },
             ..SimplifyOptions::default()
         };
         let simplified = simplify(&object.mesh, &options)

@@ -279,3 +279,36 @@ fn simplify_rejects_rising_levels() {
         stderr(&output)
     );
 }
+
+#[test]
+fn compare_measures_a_simplified_copy_and_nothing_for_the_same_model() {
+    let Some(spot) = shared("models/spot.obj") else {
+        return;
+    };
+    let dir = TempDir::new("compare");
+    let simplified = dir.join("spot.glb");
+    let output = meshwalk(&[
+        "simplify",
+        &spot,
+        &simplified,
+        "--ratio",
+        "0.25",
+        "--placement",
+        "optimal",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let measure = |a: &str, b: &str| {
+        let output = meshwalk(&["compare", "--json", a, b]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        serde_json::from_str::<serde_json::Value>(&stdout(&output)).unwrap()
+    };
+    let itself = measure(&spot, &spot)["hausdorff"].as_f64().unwrap();
+    assert!(itself < 1e-9, "{itself}");
+    let hausdorff = measure(&spot, &simplified)["hausdorff"].as_f64().unwrap();
+    assert!(hausdorff > 0.0 && hausdorff < 0.01, "{hausdorff}");
+    assert_eq!(
+        measure(&spot, &simplified),
+        measure(&spot, &simplified),
+        "seeded: same figures"
+    );
+}

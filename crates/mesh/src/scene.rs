@@ -95,6 +95,22 @@ impl Scene {
             .fold(Aabb::EMPTY, |b, o| b.union(&o.world_aabb()))
     }
 
+    /// Every object's triangles in one mesh, positions in the scene frame, without
+    /// attributes or materials: the surface as a whole, e.g. to measure how far a
+    /// simplified scene lies from its original.
+    #[must_use]
+    pub fn merged_surface(&self) -> IndexedMesh {
+        let mut merged = IndexedMesh::default();
+        for object in &self.objects {
+            let first = merged.positions.len() as u32;
+            merged.positions.extend(object.world_positions());
+            merged
+                .indices
+                .extend(object.mesh.indices.iter().map(|&i| first + i));
+        }
+        merged
+    }
+
     /// Checks every mesh's invariants and that material ranges name existing
     /// materials; the error names the first offending object.
     pub fn validate(&self) -> Result<(), (usize, MeshError)> {
@@ -123,6 +139,27 @@ impl Scene {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_merged_surface_places_every_object() {
+        let triangle = IndexedMesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            indices: vec![0, 1, 2],
+            ..IndexedMesh::default()
+        };
+        let object = |x: f32| Object {
+            mesh: triangle.clone(),
+            transform: Mat4::from_translation(Vec3::new(x, 0.0, 0.0)),
+            ..Object::default()
+        };
+        let scene = Scene {
+            objects: vec![object(0.0), object(10.0)],
+            ..Scene::default()
+        };
+        let merged = scene.merged_surface();
+        assert_eq!(merged.indices, [0, 1, 2, 3, 4, 5]);
+        assert_eq!(merged.positions[4], Vec3::new(11.0, 0.0, 0.0));
+    }
 
     #[test]
     fn an_object_without_geometry_is_valid_but_an_infinite_transform_is_not() {
