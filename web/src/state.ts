@@ -32,7 +32,7 @@ export interface LoadingState {
   progress: number;
   /** ms from navigation to the first frame showing the complete coarse view (null before). */
   firstViewMs: number | null;
-  /** Whether the walker can move (the collision index is loaded). */
+  /** Whether the walker can move and picking works (the collision and pick indices are loaded). */
   walkable: boolean;
   files: number;
   filesLoaded: number;

@@ -1,5 +1,6 @@
 // The walkthrough: each frame the core culls and chooses levels, the walker moves
-// through the collision index, and three.js draws only what the core chose.
+// through the collision index, a long press picks in the pick index, and three.js draws
+// only what the core chose.
 
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
@@ -148,8 +149,12 @@ export class Viewer {
       this.loading.files = m.files.length;
       this.placeAtSpawn();
       this.setLoading('coarse');
-      // The first walkable view: the coarse bundle, the octree and the collision index.
-      const expected = Math.max(1, m.octree.bytes + m.collision.bytes + (m.files[0]?.bytes ?? 0));
+      // The first walkable view: the coarse bundle, the octree, the collision index and
+      // the pick index.
+      const expected = Math.max(
+        1,
+        m.octree.bytes + m.collision.bytes + (m.pick?.bytes ?? 0) + (m.files[0]?.bytes ?? 0),
+      );
       let got = 0;
       const onBytes = (n: number): void => {
         got += n;
@@ -162,14 +167,24 @@ export class Viewer {
       const c = await SpatialCore.create();
       // The blobs go straight into the core's memory; the octree (a few kB) first.
       await c.fetchBlob(url(m.octree.file), 0, m.octree.bytes, onBytes);
-      // Walking starts when the collision index is in, whenever that is.
-      c.fetchBlob(url(m.collision.file), 1, m.collision.bytes, onBytes).then(
+      // Walking (and picking) starts when the collision index and the pick index are in,
+      // whenever that is; the two download side by side (each has its own staging buffer).
+      Promise.all([
+        c.fetchBlob(url(m.collision.file), 1, m.collision.bytes, onBytes).catch((e: unknown) => {
+          throw new Error(`collision index: ${String(e)}`);
+        }),
+        m.pick
+          ? c.fetchBlob(url(m.pick.file), 2, m.pick.bytes, onBytes).catch((e: unknown) => {
+              throw new Error(`pick index: ${String(e)}`);
+            })
+          : Promise.resolve(),
+      ]).then(
         () => {
           this.loading.walkable = true;
           c.step(this.eye, 0, 0); // onto the ground below the spawn point
           this.events.loading(this.loading);
         },
-        (e: unknown) => this.fail(`collision index: ${String(e)}`),
+        (e: unknown) => this.fail(e instanceof Error ? e.message : String(e)),
       );
       const { boxes, counts, errors } = objectTables(m);
       c.setObjects(boxes, counts, errors);

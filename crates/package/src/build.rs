@@ -19,9 +19,10 @@ use crate::layout::{encode, material_entry, plan, Bundle};
 use crate::lod::{chain, Level};
 use crate::manifest::{
     BuildKey, CollisionEntry, Frame, Georeference, LevelEntry, Manifest, MeshFile, ObjectEntry,
-    OctreeEntry, Spawn, Totals, COLLISION_FILE, FORMAT_NAME, FORMAT_VERSION, MANIFEST_FILE,
-    OCTREE_FILE,
+    OctreeEntry, PickEntry, Spawn, Totals, COLLISION_FILE, FORMAT_NAME, FORMAT_VERSION,
+    MANIFEST_FILE, OCTREE_FILE, PICK_FILE,
 };
+use crate::reach;
 use crate::site;
 use crate::{BuildError, BuildOptions, BuildReport, Progress, Stage, DEFAULT_LOD_RATIOS};
 
@@ -116,7 +117,9 @@ fn run(
     let (levels, index, simplify_time, index_time) =
         simplify_and_index(&scene, &settings, progress)?;
     times.push((Stage::Simplify, simplify_time));
-    times.push((Stage::Index, index_time));
+    let stage = Instant::now();
+    let pick = pick_index(&scene, &levels)?;
+    times.push((Stage::Index, index_time + stage.elapsed()));
     let (octree, collision) = index;
 
     let stage = Instant::now();
@@ -150,8 +153,9 @@ fn run(
         .collect();
     let octree_bytes = octree.to_bytes();
     let collision_bytes = collision.to_bytes();
+    let pick_bytes = pick.to_bytes();
     progress.advance(Stage::Encode, 2);
-    let mut files = Vec::with_capacity(bundles.len() + 2);
+    let mut files = Vec::with_capacity(bundles.len() + 3);
     let mut mesh_files = Vec::with_capacity(bundles.len());
     for (bundle, encoded) in bundles.iter().zip(encoded) {
         let encoded = encoded?;
@@ -168,9 +172,11 @@ fn run(
         mesh_files,
         (&octree, &octree_bytes),
         (&collision, &collision_bytes),
+        (&pick, &pick_bytes),
     );
     files.push((OCTREE_FILE.into(), octree_bytes));
     files.push((COLLISION_FILE.into(), collision_bytes));
+    files.push((PICK_FILE.into(), pick_bytes));
     progress.finish(Stage::Encode);
     times.push((Stage::Encode, stage.elapsed()));
 
@@ -244,8 +250,9 @@ fn simplify_and_index(
     Ok((levels?, index?, simplify_time, index_time))
 }
 
-/// The linear octree over the objects' full-detail boxes and the collision index over
-/// their full-detail triangles (never a render level: a simplified wall may have gaps).
+/// The linear octree over the objects' full-detail boxes and the walking collision index
+/// over their full-detail triangles (never a render level: a simplified wall may have
+/// gaps) that a ground walker can reach (see [`reach`]).
 fn index(
     scene: &PackScene,
     settings: &Settings,
@@ -266,10 +273,63 @@ fn index(
         eye_height_m: settings.eye_height_m,
         ..CollisionOptions::default()
     };
+    let kept = reach::reachable(&meshes, options.height_limit_m() + reach::MARGIN_M);
+    let meshes: Vec<MeshInput<'_>> = meshes
+        .iter()
+        .zip(&kept)
+        .map(|(m, indices)| MeshInput {
+            positions: m.positions,
+            indices,
+        })
+        .collect();
     let collision = CollisionIndex::build(&meshes, &options)?;
     progress.advance(Stage::Index, 1);
     Ok((octree, collision))
 }
+
+/// The pick index: every object's coarsest level (what the first view draws, so a long
+/// press names what the finger is on), object ids the manifest's, with cells over the
+/// whole height of the scene (picking uses the BVH; the cells are few and large).
+fn pick_index(scene: &PackScene, levels: &[Vec<Level>]) -> Result<CollisionIndex, BuildError> {
+    let meshes: Vec<MeshInput<'_>> = scene
+        .objects
+        .iter()
+        .zip(levels)
+        .map(|(object, chain)| {
+            let mesh = chain.last().map_or(&object.mesh, |l| &l.mesh);
+            MeshInput {
+                positions: &mesh.positions,
+                indices: &mesh.indices,
+            }
+        })
+        .collect();
+    let bounds = scene
+        .objects
+        .iter()
+        .fold(Aabb::EMPTY, |b, o| b.union(&o.mesh.aabb()));
+    let size = bounds.size();
+    let height = if size.y.is_finite() {
+        size.y.max(1.0) + 1.0
+    } else {
+        1.0
+    };
+    let options = CollisionOptions {
+        eye_height_m: height,
+        obstacle_height_m: height,
+        cell_size_m: pick_cell_size(size),
+    };
+    Ok(CollisionIndex::build(&meshes, &options)?)
+}
+
+/// Cells of the pick index: the scene's larger horizontal side over [`PICK_CELLS`] (the
+/// cells only serve walker-style segment queries, which nothing asks of this index).
+fn pick_cell_size(size: Vec3) -> Option<f32> {
+    let side = size.x.max(size.z);
+    (side.is_finite() && side > 0.0).then(|| side / PICK_CELLS)
+}
+
+/// Columns of the pick index's grid along its longer side.
+const PICK_CELLS: f32 = 16.0;
 
 /// SHA-256 over everything that shapes the output: the format and generator, the
 /// settings, the configuration, and the merged scene's content (texture bytes
@@ -286,6 +346,10 @@ fn build_key(scene: &PackScene, config: &SceneConfig, settings: &Settings) -> St
     field(GENERATOR.as_bytes());
     field(&floats(&settings.ratios));
     field(&settings.eye_height_m.to_le_bytes());
+    // What the walking and pick indices are built from.
+    field(b"collision: reachable band; pick: coarsest levels");
+    field(&reach::MARGIN_M.to_le_bytes());
+    field(&reach::CELL_M.to_le_bytes());
     field(serde_json::to_string(config).unwrap_or_default().as_bytes());
     for c in scene.source_origin_m.to_array() {
         field(&c.to_le_bytes());
@@ -369,6 +433,7 @@ fn assemble(
     files: Vec<MeshFile>,
     (octree, octree_bytes): (&LinearOctree, &[u8]),
     (collision, collision_bytes): (&CollisionIndex, &[u8]),
+    (pick, pick_bytes): (&CollisionIndex, &[u8]),
 ) -> Manifest {
     // (object, level) → (file, node), read off the plan.
     let mut place = vec![Vec::new(); scene.objects.len()];
@@ -432,7 +497,7 @@ fn assemble(
         None => default_spawn(&bounds, collision),
     };
     let package_bytes = files.iter().map(|f| f.bytes).sum::<u64>()
-        + (octree_bytes.len() + collision_bytes.len()) as u64;
+        + (octree_bytes.len() + collision_bytes.len() + pick_bytes.len()) as u64;
     let totals = Totals {
         objects: objects.len() as u32,
         source_triangles: objects
@@ -477,6 +542,12 @@ fn assemble(
             triangles: collision.triangle_count() as u32,
             cell_size_m: collision.cell_size_m(),
             height_limit_m: collision.height_limit_m(),
+        },
+        pick: PickEntry {
+            file: PICK_FILE.into(),
+            bytes: pick_bytes.len() as u64,
+            sha256: site::sha256_hex(pick_bytes),
+            triangles: pick.triangle_count() as u32,
         },
         totals,
     }

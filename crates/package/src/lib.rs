@@ -29,6 +29,7 @@ mod inputs;
 mod layout;
 mod lod;
 pub mod manifest;
+mod reach;
 mod site;
 
 use std::path::PathBuf;

@@ -25,6 +25,9 @@ pub const OCTREE_FILE: &str = "octree.bin";
 /// The collision index blob's path inside a site.
 pub const COLLISION_FILE: &str = "collision.bin";
 
+/// The pick index blob's path inside a site.
+pub const PICK_FILE: &str = "pick.bin";
+
 /// A whole manifest.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
@@ -54,8 +57,10 @@ pub struct Manifest {
     pub objects: Vec<ObjectEntry>,
     /// The linear octree blob.
     pub octree: OctreeEntry,
-    /// The collision index blob.
+    /// The walking collision index blob.
     pub collision: CollisionEntry,
+    /// The pick index blob.
+    pub pick: PickEntry,
     /// Counts over the package.
     pub totals: Totals,
 }
@@ -233,12 +238,27 @@ pub struct CollisionEntry {
     pub bytes: u64,
     /// SHA-256 of the file, hex.
     pub sha256: String,
-    /// Indexed (non-degenerate, full-detail) triangles.
+    /// Indexed triangles: the non-degenerate full-detail triangles a ground walker can
+    /// reach (within H_r plus a margin of the lowest surface under them).
     pub triangles: u32,
     /// Edge of a collision cell, metres.
     pub cell_size_m: f32,
     /// H_r: how far above the ground cells exist, metres.
     pub height_limit_m: f32,
+}
+
+/// The pick index blob: a `CollisionIndex` over every object's coarsest level, used
+/// for picking only.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PickEntry {
+    /// Path relative to the manifest.
+    pub file: String,
+    /// Size in bytes.
+    pub bytes: u64,
+    /// SHA-256 of the file, hex.
+    pub sha256: String,
+    /// Indexed (non-degenerate, coarsest-level) triangles.
+    pub triangles: u32,
 }
 
 /// Counts over the package.
@@ -281,8 +301,8 @@ impl Manifest {
         text
     }
 
-    /// Every file the manifest lists (bundles, then octree, then collision), with its
-    /// size and hash.
+    /// Every file the manifest lists (bundles, then octree, collision and pick), with
+    /// its size and hash.
     pub fn listed_files(&self) -> impl Iterator<Item = (&str, u64, &str)> {
         self.files
             .iter()
@@ -297,6 +317,11 @@ impl Manifest {
                     self.collision.file.as_str(),
                     self.collision.bytes,
                     self.collision.sha256.as_str(),
+                ),
+                (
+                    self.pick.file.as_str(),
+                    self.pick.bytes,
+                    self.pick.sha256.as_str(),
                 ),
             ])
     }

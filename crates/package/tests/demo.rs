@@ -121,6 +121,14 @@ fn a_small_campus_packages_validly_with_its_georeference_and_spawn() {
     let collision = std::fs::read(site.0.join(&manifest.collision.file)).unwrap();
     let index = CollisionIndex::from_bytes(&collision).unwrap();
     assert_eq!(index.to_bytes(), collision);
+    let pick = std::fs::read(site.0.join(&manifest.pick.file)).unwrap();
+    let pick_index = CollisionIndex::from_bytes(&pick).unwrap();
+    assert_eq!(pick_index.to_bytes(), pick);
+    assert_eq!(pick_index.triangle_count() as u32, manifest.pick.triangles);
+    assert!(
+        index.triangle_count() < manifest.totals.source_triangles as usize,
+        "canopies and roofs are out of the walking index"
+    );
     assert!(site.0.join(MANIFEST_FILE).is_file());
 }
 
@@ -238,8 +246,9 @@ fn the_demo_campus_meets_its_size_reduction_and_time_budgets() {
         100.0 * report.coarse_triangles as f64 / report.source_triangles as f64
     );
     println!(
-        "demo: coarse.glb {coarse} B, octree.bin {} B, manifest.json {manifest_bytes} B, collision.bin {} B; {} bundles, package {} B",
-        manifest.octree.bytes, manifest.collision.bytes, report.mesh_files, report.package_bytes
+        "demo: coarse.glb {coarse} B, octree.bin {} B, manifest.json {manifest_bytes} B, collision.bin {} B ({} triangles), pick.bin {} B ({} triangles); {} bundles, package {} B",
+        manifest.octree.bytes, manifest.collision.bytes, manifest.collision.triangles,
+        manifest.pick.bytes, manifest.pick.triangles, report.mesh_files, report.package_bytes
     );
     let stages: Vec<String> = report
         .stage_times

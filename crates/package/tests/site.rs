@@ -10,7 +10,7 @@ use std::process::Command;
 use sha2::Digest;
 
 use meshwalk_io::LoadOptions;
-use meshwalk_package::manifest::{MANIFEST_FILE, OCTREE_FILE};
+use meshwalk_package::manifest::{MANIFEST_FILE, OCTREE_FILE, PICK_FILE};
 use meshwalk_package::{build_site, BuildError, BuildOptions, Manifest, NoProgress};
 use meshwalk_spatial::{
     CollisionIndex, CollisionOptions, LinearOctree, MeshInput, Octree, OctreeOptions,
@@ -185,20 +185,58 @@ fn campus_mini_builds_a_valid_site_whose_blobs_are_what_was_built() {
     ids.sort_unstable();
     assert_eq!(ids, [0, 1, 2]);
 
-    // The collision blob is the index of the full-detail triangles.
+    // The collision blob is the index of the full-detail triangles a ground walker can
+    // reach: on this flat lawn at y = 0, those starting at most H_r + 2 m up (the two
+    // roofs, at 12 and 18 m, are left out; the walls from the ground are kept whole).
     let collision_blob = std::fs::read(site.path().join(&manifest.collision.file)).unwrap();
     let collision = CollisionIndex::from_bytes(&collision_blob).unwrap();
-    let objects = full_detail(CAMPUS_MINI);
-    let inputs: Vec<MeshInput<'_>> = objects
-        .iter()
-        .map(|(positions, indices)| MeshInput { positions, indices })
-        .collect();
     let options = CollisionOptions {
         eye_height_m: manifest.eye_height_m,
         ..CollisionOptions::default()
     };
+    let band = options.height_limit_m() + 2.0;
+    let objects: Vec<_> = full_detail(CAMPUS_MINI)
+        .into_iter()
+        .map(|(positions, indices)| {
+            let kept: Vec<u32> = indices
+                .chunks_exact(3)
+                .filter(|t| t.iter().any(|&i| positions[i as usize].y <= band))
+                .flatten()
+                .copied()
+                .collect();
+            (positions, kept)
+        })
+        .collect();
+    let inputs: Vec<MeshInput<'_>> = objects
+        .iter()
+        .map(|(positions, indices)| MeshInput { positions, indices })
+        .collect();
     assert_eq!(collision, CollisionIndex::build(&inputs, &options).unwrap());
     assert_eq!(collision.to_bytes(), collision_blob);
+    assert_eq!(collision.triangle_count(), 26 - 4, "both roofs left out");
+    assert_eq!(manifest.collision.triangles, 22);
+
+    // The pick blob indexes every object's coarsest level, ids = manifest ids: a ray
+    // down onto the Library's roof names it, though the walking index has no roof.
+    let pick_blob = std::fs::read(site.path().join(&manifest.pick.file)).unwrap();
+    assert_eq!(manifest.pick.file, PICK_FILE);
+    let pick = CollisionIndex::from_bytes(&pick_blob).unwrap();
+    assert_eq!(pick.to_bytes(), pick_blob);
+    assert_eq!(pick.triangle_count() as u32, manifest.pick.triangles);
+    let coarse: u32 = manifest
+        .objects
+        .iter()
+        .map(|o| o.levels.last().unwrap().triangles)
+        .sum();
+    assert_eq!(manifest.pick.triangles, coarse);
+    let library: meshwalk_geom::Aabb = manifest.objects[1].aabb.into();
+    let above = library.center() + meshwalk_geom::Vec3::new(0.0, 100.0, 0.0);
+    let down = meshwalk_geom::Ray::new(above, meshwalk_geom::Vec3::NEG_Y).unwrap();
+    let hit = pick.pick(&down, 1000.0).expect("the roof is pickable");
+    assert_eq!(hit.object, 1);
+    assert!((hit.point.y - library.max.y).abs() < 1e-3, "{hit:?}");
+    let walk_hit = collision.pick(&down, 1000.0).expect("the lawn or floor");
+    assert!(walk_hit.point.y < 1e-3, "no roof to walk on: {walk_hit:?}");
 }
 
 #[test]

@@ -2,8 +2,12 @@
 //! algorithm of its own (culling, LOD, collision, walking and picking are
 //! `meshwalk-spatial`'s).
 //!
-//! One [`Core`] holds the scene's octree and collision index (loaded from the package's
-//! blobs) and the per-object data LOD needs. Per-frame results are written into buffers
+//! One [`Core`] holds the scene's octree, its walking collision index and its pick index
+//! (loaded from the package's blobs `octree.bin`, `collision.bin` and `pick.bin`) and
+//! the per-object data LOD needs. The walker ([`Core::step`], [`Core::is_blocked`],
+//! [`Core::first_hit`]) uses the collision index only; picking ([`Core::pick`],
+//! [`Core::pick_near`]) uses the pick index only, or the collision index when no pick
+//! index was loaded (a package from before `pick.bin`). Per-frame results are written into buffers
 //! that live in the module's linear memory and never reallocate after loading, so the
 //! viewer reads them through typed-array views without a copy or a JS allocation:
 //!
@@ -54,6 +58,10 @@ pub const OUT_LEN: usize = 12;
 /// Length of the input scratch buffer, in `f32` (one 4×4 matrix).
 pub const INPUT_LEN: usize = 16;
 
+/// Blob kinds of [`Core::stage`] and [`Core::load_staged`]: 0 the octree, 1 the
+/// collision index, 2 the pick index.
+pub const BLOB_KINDS: usize = 3;
+
 /// The LOD camera of the next [`Core::cull`]: eye, viewport and tolerance.
 #[derive(Clone, Copy, Debug)]
 struct LodSettings {
@@ -67,6 +75,8 @@ struct LodSettings {
 pub struct Core {
     octree: Option<LinearOctree>,
     collision: Option<CollisionIndex>,
+    /// The index picking uses (coarsest levels of every object).
+    pick: Option<CollisionIndex>,
     walker: Walker,
     object_count: usize,
     /// Per object id, its world box (from the manifest).
@@ -81,8 +91,9 @@ pub struct Core {
     visible: Vec<u32>,
     levels: Vec<u8>,
     levels_loose: Vec<u8>,
-    /// A blob being downloaded straight into linear memory (see [`Core::stage`]).
-    staging: Vec<u8>,
+    /// Per blob kind, a blob being downloaded straight into linear memory (see
+    /// [`Core::stage`]); one per kind, so that the blobs download side by side.
+    staging: [Vec<u8>; BLOB_KINDS],
 }
 
 impl Default for Core {
@@ -110,10 +121,23 @@ impl Core {
         Ok(())
     }
 
-    /// Loads the collision index blob (`CollisionIndex::to_bytes`).
+    /// Loads the collision index blob (`CollisionIndex::to_bytes`): what the walker
+    /// moves through.
     pub fn try_load_collision(&mut self, bytes: &[u8]) -> Result<(), String> {
         self.collision = Some(CollisionIndex::from_bytes(bytes).map_err(|e| e.to_string())?);
         Ok(())
+    }
+
+    /// Loads the pick index blob (`CollisionIndex::to_bytes` of the coarsest levels):
+    /// what picking looks in.
+    pub fn try_load_pick(&mut self, bytes: &[u8]) -> Result<(), String> {
+        self.pick = Some(CollisionIndex::from_bytes(bytes).map_err(|e| e.to_string())?);
+        Ok(())
+    }
+
+    /// The index picking uses: the pick index, else the collision index.
+    fn pick_index(&self) -> Option<&CollisionIndex> {
+        self.pick.as_ref().or(self.collision.as_ref())
     }
 
     /// Per object id `i`: its box `boxes[6i .. 6i + 6]` (min xyz, max xyz) and its level
@@ -161,17 +185,25 @@ impl Core {
 
     /// Native form of [`Core::load_staged`].
     pub fn try_load_staged(&mut self, kind: u32) -> Result<(), String> {
-        let bytes = std::mem::take(&mut self.staging);
+        let slot = self
+            .staging
+            .get_mut(kind as usize)
+            .ok_or_else(|| format!("unknown blob kind {kind}"))?;
+        let bytes = std::mem::take(slot);
         match kind {
             0 => self.try_load_octree(&bytes),
             1 => self.try_load_collision(&bytes),
-            _ => Err(format!("unknown blob kind {kind}")),
+            _ => self.try_load_pick(&bytes),
         }
     }
 
-    /// The staging buffer (what the viewer writes through its view).
-    pub fn staging_mut(&mut self) -> &mut [u8] {
-        &mut self.staging
+    /// The staging buffer of blob `kind` (what the viewer writes through its view);
+    /// empty for an unknown kind.
+    pub fn staging_mut(&mut self, kind: u32) -> &mut [u8] {
+        match self.staging.get_mut(kind as usize) {
+            Some(slot) => slot,
+            None => &mut [],
+        }
     }
 
     /// Sets the walker's body; lengths in metres.
@@ -252,6 +284,7 @@ impl Core {
         Core {
             octree: None,
             collision: None,
+            pick: None,
             walker: Walker::new(WalkerOptions::default()).expect("default walker options"),
             object_count: 0,
             boxes: Vec::new(),
@@ -271,22 +304,29 @@ impl Core {
             visible: Vec::new(),
             levels: Vec::new(),
             levels_loose: Vec::new(),
-            staging: Vec::new(),
+            staging: Default::default(),
         }
     }
 
-    /// Makes a zeroed `len`-byte staging buffer and returns its byte address: the viewer
-    /// downloads a blob into it through a view, then calls [`Core::load_staged`], so the
-    /// blob is never copied through JS (a 100 MB collision index would otherwise be held
-    /// twice more in the JS heap while it is handed over).
-    pub fn stage(&mut self, len: usize) -> usize {
-        self.staging = Vec::new();
-        self.staging = vec![0; len];
-        self.staging.as_ptr() as usize
+    /// Makes a zeroed `len`-byte staging buffer for blob `kind` (see [`BLOB_KINDS`]) and
+    /// returns its byte address (0 for an unknown kind): the viewer downloads a blob
+    /// into it through a view, then calls [`Core::load_staged`], so the blob is never
+    /// copied through JS (a large collision index would otherwise be held twice more in
+    /// the JS heap while it is handed over). Each kind has its own buffer, so blobs of
+    /// different kinds can download at the same time.
+    pub fn stage(&mut self, kind: u32, len: usize) -> usize {
+        match self.staging.get_mut(kind as usize) {
+            Some(slot) => {
+                *slot = Vec::new();
+                *slot = vec![0; len];
+                slot.as_ptr() as usize
+            }
+            None => 0,
+        }
     }
 
-    /// Loads the staged blob as the octree (`kind` 0) or the collision index (`kind` 1),
-    /// then frees the staging buffer.
+    /// Loads the staged blob of `kind` as the octree (0), the collision index (1) or the
+    /// pick index (2), then frees its staging buffer.
     #[wasm_bindgen(js_name = loadStaged)]
     pub fn load_staged(&mut self, kind: u32) -> Result<(), JsError> {
         self.try_load_staged(kind).map_err(|e| JsError::new(&e))
@@ -302,6 +342,12 @@ impl Core {
     #[wasm_bindgen(js_name = loadCollision)]
     pub fn load_collision(&mut self, bytes: &[u8]) -> Result<(), JsError> {
         self.try_load_collision(bytes).map_err(|e| JsError::new(&e))
+    }
+
+    /// Loads the pick index blob.
+    #[wasm_bindgen(js_name = loadPick)]
+    pub fn load_pick(&mut self, bytes: &[u8]) -> Result<(), JsError> {
+        self.try_load_pick(bytes).map_err(|e| JsError::new(&e))
     }
 
     /// Sets every object's box and level errors (see `try_set_objects`).
@@ -367,6 +413,13 @@ impl Core {
     #[must_use]
     pub fn has_collision(&self) -> bool {
         self.collision.is_some()
+    }
+
+    /// Whether a pick index is loaded.
+    #[wasm_bindgen(getter, js_name = hasPick)]
+    #[must_use]
+    pub fn has_pick(&self) -> bool {
+        self.pick.is_some()
     }
 
     /// Culls against the view-projection matrix in the input buffer (OpenGL depth
@@ -454,8 +507,9 @@ impl Core {
         }
     }
 
-    /// The object the ray from `o` along `d` meets first within `max_distance`: its id
-    /// (−1 for none); the hit is in the output buffer.
+    /// The object the ray from `o` along `d` meets first within `max_distance`, in the
+    /// pick index (else the collision index): its id (−1 for none); the hit is in the
+    /// output buffer.
     #[allow(clippy::too_many_arguments)]
     pub fn pick(
         &mut self,
@@ -470,11 +524,7 @@ impl Core {
         let Some(ray) = Ray::new(Vec3::new(ox, oy, oz), Vec3::new(dx, dy, dz)) else {
             return -1;
         };
-        match self
-            .collision
-            .as_ref()
-            .and_then(|c| c.pick(&ray, max_distance))
-        {
+        match self.pick_index().and_then(|c| c.pick(&ray, max_distance)) {
             Some(hit) => self.write_hit(&hit),
             None => -1,
         }
@@ -499,8 +549,7 @@ impl Core {
             return -1;
         };
         match self
-            .collision
-            .as_ref()
+            .pick_index()
             .and_then(|c| c.pick_near(&ray, angular_radius_rad, max_distance))
         {
             Some(hit) => self.write_hit(&hit),
@@ -734,16 +783,21 @@ mod tests {
             LinearOctree::from_octree(&Octree::build(&boxes, OctreeOptions::default()).unwrap());
         let bytes = tree.to_bytes();
         let mut core = Core::new();
-        core.stage(bytes.len());
-        core.staging_mut().copy_from_slice(&bytes);
+        core.stage(0, bytes.len());
+        core.stage(1, 4);
+        core.staging_mut(0).copy_from_slice(&bytes);
         core.try_load_staged(0).unwrap();
         assert_eq!(core.object_count(), 3);
-        assert!(core.staging_mut().is_empty());
-        core.stage(4);
+        assert!(core.staging_mut(0).is_empty());
+        assert_eq!(core.staging_mut(1).len(), 4, "each kind has its own buffer");
         assert!(
             core.try_load_staged(1).is_err(),
             "four zero bytes are no collision index"
         );
+        core.stage(2, 4);
+        assert!(core.try_load_staged(2).is_err(), "nor a pick index");
+        assert!(!core.has_pick());
+        assert_eq!(core.stage(7, 4), 0);
         assert!(core.try_load_staged(7).is_err());
     }
 
@@ -780,6 +834,63 @@ mod tests {
         assert!(core.out()[1].abs() < 1e-4);
         assert!(core.collision_bounds());
         assert!(core.out()[3] >= 10.0);
+    }
+
+    /// A pick index holding only a roof (object 2) over the room, at y = 3.
+    fn roof_pick() -> Vec<u8> {
+        let roof = [
+            Vec3::new(-10.0, 3.0, -10.0),
+            Vec3::new(10.0, 3.0, -10.0),
+            Vec3::new(10.0, 3.0, 10.0),
+            Vec3::new(-10.0, 3.0, 10.0),
+        ];
+        let none: [Vec3; 0] = [];
+        let empty = MeshInput {
+            positions: &none,
+            indices: &[],
+        };
+        CollisionIndex::build(
+            &[
+                empty,
+                empty,
+                MeshInput {
+                    positions: &roof,
+                    indices: &[0, 1, 2, 0, 2, 3],
+                },
+            ],
+            &CollisionOptions {
+                eye_height_m: 4.0,
+                obstacle_height_m: 4.0,
+                cell_size_m: None,
+            },
+        )
+        .unwrap()
+        .to_bytes()
+    }
+
+    #[test]
+    fn picking_uses_the_pick_index_and_walking_the_collision_index() {
+        let mut core = room();
+        let bytes = roof_pick();
+        core.stage(2, bytes.len());
+        core.staging_mut(2).copy_from_slice(&bytes);
+        core.try_load_staged(2).unwrap();
+        assert!(core.has_pick() && core.has_collision());
+        // Looking up from the eye: the roof (only in the pick index) is picked...
+        assert_eq!(core.pick(0.0, 1.7, 0.0, 0.0, 1.0, 0.0, 100.0), 2);
+        assert!((core.out()[1] - 3.0).abs() < 1e-4);
+        assert_eq!(core.pick_near(0.0, 1.7, 0.0, 0.0, 1.0, 0.0, 0.1, 100.0), 2);
+        // ... the wall (only in the collision index) is not...
+        assert_eq!(core.pick(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 100.0), -1);
+        // ... and the walker still meets the wall and stands on the floor.
+        assert!(core.is_blocked(0.0, 1.0, 0.0, 6.0, 1.0, 0.0));
+        assert!(
+            !core.is_blocked(0.0, 1.7, 0.0, 0.0, 3.5, 0.0),
+            "no roof to walk into"
+        );
+        assert_eq!(core.first_hit(0.0, 10.0, 0.0, 0.0, -10.0, 0.0), 0);
+        assert!(core.step(0.0, 1.7, 0.0, 0.5, 0.0));
+        assert!((core.out()[1] - 1.7).abs() < 1e-3);
     }
 
     #[test]

@@ -9,6 +9,9 @@ import type { HitOut, SegmentQuery } from '../geo/ground';
 const OUT_LEN = 12;
 const INPUT_LEN = 16;
 
+/** Blob kinds of `fetchBlob`: 0 octree, 1 collision index (walking), 2 pick index. */
+export type BlobKind = 0 | 1 | 2;
+
 export interface CullResult {
   /** How many entries of `ids`, `tight` and `loose` are valid. */
   count: number;
@@ -51,14 +54,21 @@ export class SpatialCore implements SegmentQuery {
     this.buffer = null;
   }
 
+  loadPick(bytes: Uint8Array): void {
+    this.core.loadPick(bytes);
+    this.buffer = null;
+  }
+
   /**
    * Downloads a blob straight into the core's memory and loads it (kind 0: octree,
-   * 1: collision index). `bytes` is the manifest's size; the body must match it.
+   * 1: collision index, 2: pick index). `bytes` is the manifest's size; the body must
+   * match it. Each kind has its own staging buffer, so different kinds may download at
+   * the same time (not two of one kind).
    */
-  async fetchBlob(url: string, kind: 0 | 1, bytes: number, onBytes: (n: number) => void): Promise<void> {
+  async fetchBlob(url: string, kind: BlobKind, bytes: number, onBytes: (n: number) => void): Promise<void> {
     const res = await fetch(url);
     if (!res.ok) throw new Error(`${url}: HTTP ${res.status}`);
-    const ptr = this.core.stage(bytes);
+    const ptr = this.core.stage(kind, bytes);
     let at = 0;
     const put = (chunk: Uint8Array): void => {
       if (at + chunk.byteLength > bytes) throw new Error(`${url}: longer than the manifest's ${bytes} bytes`);
@@ -97,6 +107,11 @@ export class SpatialCore implements SegmentQuery {
 
   get hasCollision(): boolean {
     return this.core.hasCollision;
+  }
+
+  /** Whether the pick index is in (without it, picking looks in the collision index). */
+  get hasPick(): boolean {
+    return this.core.hasPick;
   }
 
   /** Views are re-created only after a load or when the memory grew. */
@@ -158,8 +173,9 @@ export class SpatialCore implements SegmentQuery {
   }
 
   /**
-   * The object under a ray (exact hit, else the nearest within the cone); −1 for none.
-   * The hit point goes into `point`.
+   * The object under a ray (exact hit, else the nearest within the cone) in the pick
+   * index (every object's coarsest level; the collision index when none is loaded); −1
+   * for none. The hit point goes into `point`.
    */
   pick(
     ox: number,
@@ -182,7 +198,7 @@ export class SpatialCore implements SegmentQuery {
     return id;
   }
 
-  /** Bytes of the module's linear memory (octree, collision index, buffers). */
+  /** Bytes of the module's linear memory (octree, collision and pick indices, buffers). */
   get memoryBytes(): number {
     return this.memory.buffer.byteLength;
   }

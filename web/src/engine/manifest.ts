@@ -72,7 +72,13 @@ export interface Manifest {
   files: FileEntry[];
   objects: ObjectEntry[];
   octree: BlobEntry & { nodes: number; items: number };
+  /** The walking collision index (full detail, triangles a ground walker can reach). */
   collision: BlobEntry & { triangles: number; cell_size_m: number; height_limit_m: number };
+  /**
+   * The pick index (every object's coarsest level). Every package this builder writes has
+   * it; a package from before it has none, and the viewer then picks in the collision index.
+   */
+  pick?: BlobEntry & { triangles: number };
   totals: {
     objects: number;
     source_triangles: number;

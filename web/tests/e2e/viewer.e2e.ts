@@ -107,6 +107,11 @@ describe('phone viewer', () => {
     expect(label?.name).toBe('Library');
     expect(await phone.page.locator('#label .name').textContent()).toBe('Library');
     expect(await phone.page.locator('#label').isVisible()).toBe(true);
+    // Picking looks in the pick index (coarsest levels), fetched with the first view.
+    const fetched = await phone.page.evaluate(() =>
+      performance.getEntriesByType('resource').some((e) => new URL(e.name).pathname.endsWith('/pick.bin')),
+    );
+    expect(fetched).toBe(true);
     await tap(phone.cdp, [100, 200]);
     await phone.page.waitForFunction(() => window.meshwalk!.label === null, null, { timeout: 5000 });
     expect(await phone.page.locator('#label').isVisible()).toBe(false);
