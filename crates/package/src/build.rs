@@ -273,7 +273,7 @@ fn index(
         eye_height_m: settings.eye_height_m,
         ..CollisionOptions::default()
     };
-    let kept = reach::reachable(&meshes, options.height_limit_m() + reach::MARGIN_M);
+    let kept = reach::reachable(&meshes, options.height_limit_m(), reach::MARGIN_M);
     let meshes: Vec<MeshInput<'_>> = meshes
         .iter()
         .zip(&kept)
@@ -347,7 +347,7 @@ fn build_key(scene: &PackScene, config: &SceneConfig, settings: &Settings) -> St
     field(&floats(&settings.ratios));
     field(&settings.eye_height_m.to_le_bytes());
     // What the walking and pick indices are built from.
-    field(b"collision: reachable band; pick: coarsest levels");
+    field(b"collision: reachable from standing levels; pick: coarsest levels");
     field(&reach::MARGIN_M.to_le_bytes());
     field(&reach::CELL_M.to_le_bytes());
     field(serde_json::to_string(config).unwrap_or_default().as_bytes());

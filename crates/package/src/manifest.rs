@@ -239,7 +239,7 @@ pub struct CollisionEntry {
     /// SHA-256 of the file, hex.
     pub sha256: String,
     /// Indexed triangles: the non-degenerate full-detail triangles a ground walker can
-    /// reach (within H_r plus a margin of the lowest surface under them).
+    /// reach (starting at most H_r above a surface it can stand on, see FORMAT.md).
     pub triangles: u32,
     /// Edge of a collision cell, metres.
     pub cell_size_m: f32,

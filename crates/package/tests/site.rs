@@ -186,15 +186,16 @@ fn campus_mini_builds_a_valid_site_whose_blobs_are_what_was_built() {
     assert_eq!(ids, [0, 1, 2]);
 
     // The collision blob is the index of the full-detail triangles a ground walker can
-    // reach: on this flat lawn at y = 0, those starting at most H_r + 2 m up (the two
-    // roofs, at 12 and 18 m, are left out; the walls from the ground are kept whole).
+    // reach: on this flat lawn at y = 0, with nothing to stand on above it, those
+    // starting at most H_r up (the two roofs, at 12 and 18 m, are left out; the walls
+    // from the ground are kept whole).
     let collision_blob = std::fs::read(site.path().join(&manifest.collision.file)).unwrap();
     let collision = CollisionIndex::from_bytes(&collision_blob).unwrap();
     let options = CollisionOptions {
         eye_height_m: manifest.eye_height_m,
         ..CollisionOptions::default()
     };
-    let band = options.height_limit_m() + 2.0;
+    let band = options.height_limit_m();
     let objects: Vec<_> = full_detail(CAMPUS_MINI)
         .into_iter()
         .map(|(positions, indices)| {
