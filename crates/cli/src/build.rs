@@ -195,7 +195,7 @@ pub fn print_summary(report: &BuildReport) {
         percent(report.coarse_triangles, report.source_triangles)
     );
     println!(
-        "files        {} GLB bundles + octree + collision index, {}",
+        "files        {} GLB bundles + octree + collision and pick indices, {}",
         report.mesh_files,
         megabytes(report.package_bytes)
     );
@@ -205,8 +205,20 @@ pub fn print_summary(report: &BuildReport) {
         megabytes(report.manifest_bytes)
     );
     println!(
-        "collision    {} (collision.bin, full detail)",
-        megabytes(report.manifest.collision.bytes)
+        "collision    {} (collision.bin: {} full-detail triangles a walker can reach)",
+        megabytes(report.manifest.collision.bytes),
+        report.manifest.collision.triangles
+    );
+    println!(
+        "picking      {} (pick.bin: {} triangles of the coarsest levels)",
+        megabytes(report.manifest.pick.bytes),
+        report.manifest.pick.triangles
+    );
+    println!(
+        "walkable     {} (the first view with both indices: what a phone downloads before it walks)",
+        megabytes(
+            report.coarse_view_bytes + report.manifest.collision.bytes + report.manifest.pick.bytes
+        )
     );
     println!("written      {}", megabytes(report.bytes_written));
     if report.viewer_files > 0 {
