@@ -78,6 +78,13 @@ impl Format {
     }
 }
 
+/// The image type a texture's first bytes announce: `image/png` or `image/jpeg`, the two
+/// that glTF core allows (the GLB writer embeds only these), else `None`.
+#[must_use]
+pub fn image_mime_type(bytes: &[u8]) -> Option<&'static str> {
+    gltf::sniff_mime(bytes)
+}
+
 /// How to load.
 #[derive(Clone, Debug, Default)]
 pub struct LoadOptions {

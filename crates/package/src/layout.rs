@@ -126,8 +126,8 @@ pub(crate) fn material_entry(material: &Material) -> MaterialEntry {
         .map(|c| if c.is_nan() { 1.0 } else { c.clamp(0.0, 1.0) });
     let texture = material.texture.as_ref().and_then(|t| {
         let mime_type = match &t.source {
-            TextureSource::File(path) => sniff_image(&std::fs::read(path).ok()?)?,
-            TextureSource::Embedded { bytes, .. } => sniff_image(bytes)?,
+            TextureSource::File(path) => meshwalk_io::image_mime_type(&std::fs::read(path).ok()?)?,
+            TextureSource::Embedded { bytes, .. } => meshwalk_io::image_mime_type(bytes)?,
             TextureSource::Missing => return None,
         };
         Some(TextureEntry {
@@ -140,17 +140,5 @@ pub(crate) fn material_entry(material: &Material) -> MaterialEntry {
         base_color: color,
         alpha_mode: if color[3] < 1.0 { "BLEND" } else { "OPAQUE" }.into(),
         texture,
-    }
-}
-
-/// The image types glTF core allows, told by their signatures (as the GLB writer does;
-/// a texture of any other type is left out of the GLBs).
-fn sniff_image(bytes: &[u8]) -> Option<&'static str> {
-    if bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
-        Some("image/png")
-    } else if bytes.starts_with(&[0xFF, 0xD8, 0xFF]) {
-        Some("image/jpeg")
-    } else {
-        None
     }
 }
