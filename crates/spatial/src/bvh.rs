@@ -160,19 +160,7 @@ pub(crate) fn build(n: usize, box_of: impl Fn(usize) -> Aabb) -> (Vec<BvhNode>, 
         }
         // Equal codes (coincident centres): halve.
         let mid = mid.unwrap_or(start + (end - start) / 2);
-        let l = nodes.len();
-        nodes.push(BvhNode {
-            bounds: Aabb::EMPTY,
-            first: 0,
-            count: 0,
-        });
-        nodes.push(BvhNode {
-            bounds: Aabb::EMPTY,
-            first: 0,
-            count: 0,
-        });
-        nodes[index].first = l as u32;
-        nodes[index].count = 0;
+        let l = split_node(&mut nodes, index);
         top.push((l + 1, mid, end, b - 1, depth + 1));
         top.push((l, start, mid, b - 1, depth + 1));
     }
@@ -280,19 +268,7 @@ pub(crate) fn build(n: usize, box_of: impl Fn(usize) -> Aabb) -> (Vec<BvhNode>, 
                     measure(&prims[start + mid..end]),
                 )
             });
-            let l = nodes.len();
-            nodes.push(BvhNode {
-                bounds: Aabb::EMPTY,
-                first: 0,
-                count: 0,
-            });
-            nodes.push(BvhNode {
-                bounds: Aabb::EMPTY,
-                first: 0,
-                count: 0,
-            });
-            nodes[index].first = l as u32;
-            nodes[index].count = 0;
+            let l = split_node(&mut nodes, index);
             stack.push((l + 1, start + mid, end, right, depth + 1));
             stack.push((l, start, start + mid, left, depth + 1));
         }
@@ -422,4 +398,19 @@ pub(crate) fn checked_depth(nodes: &[BvhNode], triangles: usize) -> Option<usize
         }
     }
     Some(deepest)
+}
+
+/// Turns leaf `index` into an inner node whose two (still empty) children are appended;
+/// returns the left child's index (the right one follows it).
+fn split_node(nodes: &mut Vec<BvhNode>, index: usize) -> usize {
+    let left = nodes.len();
+    let empty = BvhNode {
+        bounds: Aabb::EMPTY,
+        first: 0,
+        count: 0,
+    };
+    nodes.extend([empty, empty]);
+    nodes[index].first = left as u32;
+    nodes[index].count = 0;
+    left
 }

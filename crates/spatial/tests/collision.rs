@@ -258,32 +258,9 @@ fn pick_near_forgives_a_fingertip() {
 
 #[test]
 fn collision_world_equals_brute_force() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/models/collision-world.glb"
-    );
-    let scene = match meshwalk_io::load(std::path::Path::new(path), &Default::default()) {
-        Ok(loaded) => loaded.scene,
-        Err(e) => {
-            eprintln!("skipping: {path} does not load ({e})");
-            return;
-        }
+    let Some(index) = common::collision_world() else {
+        return;
     };
-    let positions: Vec<Vec<Vec3>> = scene
-        .objects
-        .iter()
-        .map(|o| o.world_positions().collect())
-        .collect();
-    let inputs: Vec<MeshInput> = scene
-        .objects
-        .iter()
-        .zip(&positions)
-        .map(|(o, p)| MeshInput {
-            positions: p,
-            indices: &o.mesh.indices,
-        })
-        .collect();
-    let index = CollisionIndex::build(&inputs, &CollisionOptions::default()).unwrap();
     eprintln!(
         "collision-world: {} triangles, cell {:.2} m, {:?} cells/refs",
         index.triangle_count(),

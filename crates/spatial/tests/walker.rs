@@ -288,37 +288,6 @@ fn tunnelling(city: &City, steps: usize, seed: u64) -> Tally {
     tally
 }
 
-/// ../shared/models/collision-world.glb as collision input, or `None` (with a note)
-/// where the shared models are absent.
-fn collision_world() -> Option<CollisionIndex> {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/models/collision-world.glb"
-    );
-    let scene = match meshwalk_io::load(std::path::Path::new(path), &Default::default()) {
-        Ok(loaded) => loaded.scene,
-        Err(e) => {
-            eprintln!("skipping: {path} does not load ({e})");
-            return None;
-        }
-    };
-    let positions: Vec<Vec<Vec3>> = scene
-        .objects
-        .iter()
-        .map(|o| o.world_positions().collect())
-        .collect();
-    let inputs: Vec<MeshInput> = scene
-        .objects
-        .iter()
-        .zip(&positions)
-        .map(|(o, p)| MeshInput {
-            positions: p,
-            indices: &o.mesh.indices,
-        })
-        .collect();
-    Some(CollisionIndex::build(&inputs, &CollisionOptions::default()).unwrap())
-}
-
 /// Random steps over collision-world.glb from standing points (a floor under the feet,
 /// headroom, no wall within the radius); every end must stand on a floor exactly H_p
 /// below the eye (brute force), so nothing ends inside or under a floor.
@@ -364,7 +333,7 @@ fn no_tunnelling_through_a_city() {
 
 #[test]
 fn no_tunnelling_through_collision_world() {
-    if let Some(index) = collision_world() {
+    if let Some(index) = common::collision_world() {
         tunnelling_world(&index, 1200, 11);
     }
 }
@@ -388,7 +357,7 @@ fn no_tunnelling_long() {
         t.elapsed().as_secs_f64()
     );
     let t = std::time::Instant::now();
-    if let Some(index) = collision_world() {
+    if let Some(index) = common::collision_world() {
         let world = tunnelling_world(&index, steps, 9);
         eprintln!(
             "collision-world ({} triangles): {steps} steps, {} moved, {} refused, 0 crossings, {:.1} s",

@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 use meshwalk_geom::{Aabb, Vec3};
+use meshwalk_spatial::{CollisionIndex, CollisionOptions, MeshInput};
 
 /// xorshift64*: deterministic, seedable, good enough for test inputs.
 pub struct Rng(u64);
@@ -72,4 +73,35 @@ pub fn city_boxes(rng: &mut Rng, count: usize, size: f32) -> Vec<Aabb> {
             )
         })
         .collect()
+}
+
+/// ../shared/models/collision-world.glb as collision input, or `None` (with a note)
+/// where the shared models are absent.
+pub fn collision_world() -> Option<CollisionIndex> {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/models/collision-world.glb"
+    );
+    let scene = match meshwalk_io::load(std::path::Path::new(path), &Default::default()) {
+        Ok(loaded) => loaded.scene,
+        Err(e) => {
+            eprintln!("skipping: {path} does not load ({e})");
+            return None;
+        }
+    };
+    let positions: Vec<Vec<Vec3>> = scene
+        .objects
+        .iter()
+        .map(|o| o.world_positions().collect())
+        .collect();
+    let inputs: Vec<MeshInput> = scene
+        .objects
+        .iter()
+        .zip(&positions)
+        .map(|(o, p)| MeshInput {
+            positions: p,
+            indices: &o.mesh.indices,
+        })
+        .collect();
+    Some(CollisionIndex::build(&inputs, &CollisionOptions::default()).unwrap())
 }
