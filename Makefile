@@ -54,7 +54,11 @@ $(VALIDATOR)/node_modules/.package-lock.json: $(VALIDATOR)/package-lock.json
 	$(NPM) ci --prefix $(VALIDATOR) --no-audit --no-fund
 
 ## bench: the benchmarks, each against its named peer in the same run (not part of test).
+## Open3D's decimations come first (tools/open3d-peer, a Python venv); without them (no
+## python3-venv, no registry) the simplifier's bench runs and leaves its Open3D columns empty.
 bench: toolchain
+	tools/open3d-peer/run.sh || { rm -f target/open3d-peer/timings.json; \
+		echo "bench: Open3D skipped (tools/open3d-peer/run.sh failed, see above)"; }
 	$(CARGO) bench -p meshwalk-simplify --bench versus_meshopt
 	$(CARGO) bench -p meshwalk-spatial --bench spatial
 	$(CARGO) bench -p meshwalk-campus --bench generate
