@@ -52,9 +52,26 @@ pub(crate) fn face_normal(topology: &Topology, t: usize) -> DVec3 {
     (p(1) - p(0)).cross(p(2) - p(0))
 }
 
-/// Most corners around one vertex read into the local buffer of [`classify`]; a vertex
-/// with more falls back to reading the corner arrays directly.
+/// Corners around one vertex that [`classify`] reads into its local buffers without
+/// growing them (a vertex with more grows them).
 const FAN_BUFFER: usize = 64;
+
+/// Width of the compares in [`count_equal`]: eight u32 lanes, one AVX2 register.
+const LANES: usize = 8;
+
+/// How many of `values` (a whole number of [`LANES`] long) equal `b`. In fixed-width
+/// chunks so that each compiles to a few vector instructions: most fans have six to eight
+/// corners, which a plain loop would run through one scalar compare at a time.
+#[inline]
+fn count_equal(values: &[u32], b: u32) -> usize {
+    values
+        .chunks_exact(LANES)
+        .map(|chunk| {
+            let lanes: &[u32; LANES] = chunk.try_into().expect("chunks are LANES long");
+            lanes.iter().map(|&v| usize::from(v == b)).sum::<usize>()
+        })
+        .sum()
+}
 
 /// Classifies every edge of `topology` (whose `fans` must be current); `unit_normals`
 /// are the faces' unit normals (zero for a degenerate face) and `crease_cos` is the
@@ -82,6 +99,10 @@ pub(crate) fn classify(
         prev_of.clear();
         next_of.extend(fan.iter().map(|e| e.next));
         prev_of.extend(fan.iter().map(|e| e.prev));
+        // Padded to whole lanes (with a value no vertex has) for `count_equal`.
+        let padded = fan.len().next_multiple_of(LANES);
+        next_of.resize(padded, NONE);
+        prev_of.resize(padded, NONE);
         for (i, e) in fan.iter().enumerate() {
             let c = e.corner;
             let t = (c / 3) as usize;
@@ -89,26 +110,24 @@ pub(crate) fn classify(
             let b = next_of[i];
             // Other triangles on a–b: those whose previous corner is b run b → a, as
             // consistent winding has it; those whose next corner is b (other than this
-            // one) run a → b again. One branch-free sweep counts both.
-            let (mut twins, mut repeats) = (0u32, 0u32);
-            let (mut last_twin, mut last_repeat) = (0usize, 0usize);
-            for (j, (&n, &p)) in next_of.iter().zip(&prev_of).enumerate() {
-                let (is_twin, is_repeat) = (p == b, n == b && j != i);
-                twins += u32::from(is_twin);
-                repeats += u32::from(is_repeat);
-                last_twin = if is_twin { j } else { last_twin };
-                last_repeat = if is_repeat { j } else { last_repeat };
-            }
+            // one) run a → b again. Counted first (two compare-and-add sweeps the
+            // compiler vectorises); the one other triangle is looked up only when it is
+            // alone.
+            let twins = count_equal(&prev_of, b);
+            let repeats = count_equal(&next_of, b) - 1;
             let count = twins + repeats;
             let consistent = twins == 1 && repeats == 0;
-            let other = match (twins, repeats) {
-                (1, 0) => fan[last_twin].corner,
-                (0, 1) => fan[last_repeat].corner,
-                _ => NONE,
-            };
-            if count == 1 && consistent && a > b {
+            if consistent && a > b {
                 continue;
             }
+            let other = match (twins, repeats) {
+                (1, 0) => prev_of.iter().position(|&p| p == b).map(|j| fan[j].corner),
+                (0, 1) => (0..fan.len())
+                    .find(|&j| j != i && next_of[j] == b)
+                    .map(|j| fan[j].corner),
+                _ => None,
+            }
+            .unwrap_or(NONE);
             let (border, feature, constraint) = match count {
                 0 => (true, true, true),
                 1 => {

@@ -40,11 +40,11 @@ use crate::Stop;
 
 /// meshoptimizer's flip threshold: a face may turn by at most ~75° (cos = 0.25) in one
 /// collapse. The pure test (cos > 0) lets a chain of near-90° turns fold a face over.
-const FLIP_COS: f64 = 0.25;
+const FLIP_COS: f32 = 0.25;
 
 /// Twice-area² below which a face counts as degenerate: an area of 1e-14 of the squared
-/// bbox diagonal, far below anything a viewer resolves and above f64 rounding of it.
-const DEGENERATE_AREA2: f64 = 1e-28;
+/// bbox diagonal, far below anything a viewer resolves and above f32 rounding of it.
+const DEGENERATE_AREA2: f32 = 1e-28;
 
 /// Constraint-plane weight per unit edge length: boundaries 10, seams and material
 /// edges 0.5 on each of their two sides (meshoptimizer's factors). An open border is the
@@ -64,11 +64,11 @@ const MAX_TRIES: usize = 8;
 /// A pass stops once proposals cost more than this times the cost of the proposal at
 /// which the pass's goal would be met if none were locked (meshoptimizer's factor): with
 /// about a third of proposals locked by earlier ones, the goal's cost is reached early.
-const PASS_ERROR_FACTOR: f64 = 1.0;
+const PASS_ERROR_FACTOR: f32 = 1.0;
 
 /// Raw costs closer than this (squared fraction of the bbox diagonal: an error of 3e-8)
 /// are a tie between placements — rounding, not geometry.
-const PLACEMENT_TIE: f64 = 1e-15;
+const PLACEMENT_TIE: f32 = 1e-15;
 
 /// What a run asks for.
 pub(crate) struct Settings {
@@ -77,8 +77,8 @@ pub(crate) struct Settings {
     pub(crate) optimal: bool,
     pub(crate) target_triangles: usize,
     /// Largest raw (unweighted) cost a collapse may have: squared relative error.
-    pub(crate) max_cost: f64,
-    pub(crate) feature_weight: f64,
+    pub(crate) max_cost: f32,
+    pub(crate) feature_weight: f32,
     pub(crate) crease_cos: f64,
     pub(crate) keep_seams: bool,
     /// Whether to log every collapse for a progressive mesh.
@@ -99,41 +99,46 @@ pub(crate) struct Outcome {
     /// The live triangles only, in input order.
     pub(crate) topology: Topology,
     /// Largest raw cost among the collapses done.
-    pub(crate) max_cost: f64,
+    pub(crate) max_cost: f32,
     pub(crate) stop: Stop,
     /// Final working position of each welded vertex that a full collapse moved (`None`
     /// for the rest, which stand where the input put them).
-    pub(crate) moved: Vec<Option<DVec3>>,
+    pub(crate) moved: Vec<Option<Vec3>>,
     /// Every collapse in order, when [`Settings::record`] asked for it.
     pub(crate) log: Vec<Undo>,
 }
 
-/// What a collapse onto v reads of v: its position.
-#[derive(Clone, Copy)]
-struct TargetData {
-    position: DVec3,
-}
-
-/// A vertex's proposal: collapse `from` onto `to` at heap `key`.
+/// A vertex's proposal: collapse `from` onto `to` at heap `key`, with raw cost `raw`
+/// (see [`Engine::cost`]).
 #[derive(Clone, Copy)]
 struct Proposal {
-    key: f64,
+    key: f32,
+    raw: f32,
     from: u32,
     to: u32,
 }
 
 const NO_PROPOSAL: Proposal = Proposal {
-    key: f64::INFINITY,
+    key: f32::INFINITY,
+    raw: f32::INFINITY,
     from: NONE,
     to: NONE,
 };
 
+/// [`Engine::stale`]: the cached proposal is current.
+const FRESH: u32 = NONE;
+/// [`Engine::stale`]: the cached proposal must be made anew.
+const STALE: u32 = NONE - 1;
+
 pub(crate) struct Engine {
     topo: Topology,
     fans: Fans,
+    /// Each vertex's quadric, in the frame whose origin is `origin[v]`.
     quadric: Vec<Quadric>,
-    /// What a collapse onto v reads of v, in one cache line.
-    target: Vec<TargetData>,
+    /// Normalised input position of each vertex, in f32.
+    origin: Vec<Vec3>,
+    /// Current position of each vertex: its origin, except where a full collapse moved it.
+    position: Vec<Vec3>,
     flags: Vec<u8>,
     /// Welded vertex → the vertex it collapsed onto in this pass (itself if none).
     vertex_remap: Vec<u32>,
@@ -147,14 +152,15 @@ pub(crate) struct Engine {
     /// Vertices whose every collapse was refused; they propose nothing until a collapse
     /// changes their neighbourhood (or a relaxed pass looks at everything once more).
     refused: Vec<bool>,
-    /// Each vertex's proposal as last computed ([`NO_PROPOSAL`] for none), and whether
-    /// a collapse has since changed what it depends on — its quadric, its flags, its
-    /// neighbours or their positions (only the kept vertex of a full collapse moves, and
-    /// all its neighbours are marked). Only dirty
-    /// vertices propose anew at a pass start, so the passes after the first touch only
-    /// the neighbourhoods the previous pass changed.
+    /// Each vertex's proposal as last computed ([`NO_PROPOSAL`] for none), and what a
+    /// collapse has since changed of what it depends on: nothing ([`FRESH`]), only a new
+    /// neighbour — the vertex named, which a neighbour of the removed vertex gains — or
+    /// more ([`STALE`]: its quadric, its flags, its cached target or a neighbour's
+    /// position). Only those vertices propose anew at a pass start, and one that only
+    /// gained a neighbour weighs just that one against its cached proposal, so the
+    /// passes after the first touch only the neighbourhoods the previous pass changed.
     cached: Vec<Proposal>,
-    dirty: Vec<bool>,
+    stale: Vec<u32>,
     live_triangles: usize,
     mark: Vec<u32>,
     stamp: u32,
@@ -164,15 +170,17 @@ pub(crate) struct Engine {
     proposals: Vec<Proposal>,
     /// Scratch for [`Engine::sort_proposals`].
     sorted: Vec<Proposal>,
-    alternatives: Vec<(f64, f64, u32)>,
-    deferred: BinaryHeap<Reverse<(u64, u32, u32)>>,
-    feature_weight: f64,
-    max_cost_done: f64,
-    max_key_done: f64,
+    /// Scratch for [`Engine::try_alternatives`]: (key, squared length, to, raw).
+    alternatives: Vec<(f32, f32, u32, f32)>,
+    /// Proposals put off within a pass: (key bits, from, to, raw bits).
+    deferred: BinaryHeap<Reverse<(u32, u32, u32, u32)>>,
+    feature_weight: f32,
+    max_cost_done: f32,
+    max_key_done: f32,
     keep_seams: bool,
     optimal: bool,
     /// Where the collapse that the last successful [`Engine::valid`] checked puts u.
-    placed: DVec3,
+    placed: Vec3,
     /// Scratch for [`Engine::valid`]: w's live triangles off the edge, as (corner, the
     /// other two current vertices).
     w_fan: Vec<(u32, u32, u32)>,
@@ -194,8 +202,9 @@ impl Engine {
             if length > 0.0 {
                 let unit = normal / length;
                 unit_normals.push(unit.as_vec3());
-                let p0 = topo.position[topo.corner_vertex[3 * t] as usize];
-                let q = Quadric::from_plane(unit, p0, length.sqrt());
+                // Each corner's quadric is in that corner's frame, where the face's
+                // plane passes through the origin.
+                let q = Quadric::from_plane(unit, 0.0, length.sqrt());
                 for k in 0..3 {
                     quadric[topo.corner_vertex[3 * t + k] as usize].add(&q);
                 }
@@ -225,19 +234,17 @@ impl Engine {
                 SEAM_PLANE_WEIGHT
             };
             let weight = edge.length() * factor;
-            let q = Quadric::from_plane(perpendicular, topo.position[a], weight);
+            // Through a and b: offset 0 in both frames.
+            let q = Quadric::from_plane(perpendicular, 0.0, weight);
             quadric[a].add(&q);
             quadric[b].add(&q);
         }
-        let target = topo
-            .position
-            .iter()
-            .map(|&position| TargetData { position })
-            .collect();
+        let origin: Vec<Vec3> = topo.position.iter().map(|p| p.as_vec3()).collect();
         Engine {
             fans,
             quadric,
-            target,
+            position: origin.clone(),
+            origin,
             flags: classified.flags,
             vertex_remap: (0..n as u32).collect(),
             attribute_remap: (0..topo.attribute_count as u32).collect(),
@@ -246,7 +253,7 @@ impl Engine {
             locked: vec![false; n],
             refused: vec![false; n],
             cached: vec![NO_PROPOSAL; n],
-            dirty: vec![true; n],
+            stale: vec![STALE; n],
             live_triangles: topo.triangle_count(),
             mark: vec![0; n],
             stamp: 0,
@@ -260,7 +267,7 @@ impl Engine {
             max_key_done: 0.0,
             keep_seams: settings.keep_seams,
             optimal: settings.optimal,
-            placed: DVec3::ZERO,
+            placed: Vec3::ZERO,
             w_fan: Vec::with_capacity(32),
             record: settings.record,
             log: Vec::new(),
@@ -278,43 +285,47 @@ impl Engine {
     /// keeps the cheapest, so it never costs more than the half-edge collapse. A
     /// minimiser farther than an edge length from the midpoint is refused: there the
     /// system is near-singular and its solution a numerical accident.
-    #[inline]
-    fn placement(&self, x: u32, y: u32) -> (DVec3, f64) {
+    #[inline(never)]
+    fn placement(&self, x: u32, y: u32) -> (Vec3, f32) {
         let qx = &self.quadric[x as usize];
-        let py = self.target[y as usize].position;
+        let ox = self.origin[x as usize];
+        let py = self.position[y as usize];
         let weight = qx.weight;
-        let normalise = |sum: f64| {
+        let normalise = |sum: f32| {
             let raw = if weight > 0.0 { sum / weight } else { 0.0 };
             if raw.is_finite() {
                 raw.max(0.0)
             } else {
-                f64::INFINITY
+                f32::INFINITY
             }
         };
-        let endpoint = (py, normalise(qx.eval(py)));
+        let endpoint = (py, normalise(qx.eval(py - ox)));
         let plain =
             (self.flags[x as usize] | self.flags[y as usize]) & (BORDER | FEATURE | LOCKED) == 0;
         if !self.optimal || !plain {
             return endpoint;
         }
+        // Q_x + Q_y in y's frame.
+        let oy = self.origin[y as usize];
         let qy = &self.quadric[y as usize];
-        let mut q = *qx;
+        let mut q = qx.moved(oy - ox);
         q.add(qy);
-        let own = qy.eval(py);
-        let px = self.target[x as usize].position;
+        let own = qy.eval(py - oy);
+        let px = self.position[x as usize];
         let mid = (px + py) * 0.5;
         let mut best = endpoint;
         // Only a clear gain moves the vertex: in a flat or evenly curved region every
         // placement costs the same up to rounding, and the endpoint (which keeps the
         // input position and its attributes exact) wins the tie.
-        let mut consider = |p: DVec3| {
-            let raw = normalise(q.eval(p) - own);
-            if raw < best.1 * (1.0 - 1e-6) - PLACEMENT_TIE {
+        let mut consider = |p: Vec3| {
+            let raw = normalise(q.eval(p - oy) - own);
+            if raw < best.1 * (1.0 - 1e-4) - PLACEMENT_TIE {
                 best = (p, raw);
             }
         };
         consider(mid);
-        if let Some(p) = q.minimiser() {
+        if let Some(m) = q.minimiser() {
+            let p = oy + m;
             if p.distance_squared(mid) <= px.distance_squared(py) {
                 consider(p);
             }
@@ -340,8 +351,14 @@ impl Engine {
     /// at 1, 0.70 at 3/4, 0.65 at 1/2. `Simplified::error` and `Target::MaxError` use the
     /// mean (α = 1) regardless.
     #[inline]
-    fn cost(&self, x: u32, y: u32) -> (f64, f64) {
+    fn cost(&self, x: u32, y: u32) -> (f32, f32) {
         let (_, raw) = self.placement(x, y);
+        (self.key(x, raw), raw)
+    }
+
+    /// The key of a collapse of x with raw cost `raw` (see [`Engine::cost`]).
+    #[inline]
+    fn key(&self, x: u32, raw: f32) -> f32 {
         let w = self.quadric[x as usize].weight;
         let mut key = raw
             * if self.optimal {
@@ -352,7 +369,11 @@ impl Engine {
         if self.flags[x as usize] & FEATURE != 0 {
             key *= self.feature_weight;
         }
-        (if key.is_finite() { key } else { raw }, raw)
+        if key.is_finite() {
+            key
+        } else {
+            raw
+        }
     }
 
     /// x's cheapest collapse over its neighbours at the pass start. Exact ties (flat
@@ -360,6 +381,7 @@ impl Engine {
     /// would swallow its whole flat neighbourhood into a fan that then refuses every
     /// further collapse. An interior vertex meets each neighbour as the next corner of
     /// one of its triangles; a border vertex also needs the previous corners.
+    #[inline(never)]
     fn propose(&self, x: u32) -> Option<Proposal> {
         let flags = self.flags[x as usize];
         if flags & LOCKED != 0 {
@@ -368,14 +390,14 @@ impl Engine {
         // Candidates are ranked by Q_x(p_y) alone: the normalisation and the feature
         // weight are the same for every y, so they are applied once, to the winner.
         let q = &self.quadric[x as usize];
-        let px = self.target[x as usize].position;
-        let (mut best, mut best_sum, mut best_length) = (NONE, f64::INFINITY, f64::INFINITY);
+        let (px, ox) = (self.position[x as usize], self.origin[x as usize]);
+        let (mut best, mut best_sum, mut best_length) = (NONE, f32::INFINITY, f32::INFINITY);
         let mut consider = |y: u32| {
-            let py = self.target[y as usize].position;
+            let py = self.position[y as usize];
             let sum = if self.optimal {
                 self.placement(x, y).1
             } else {
-                q.eval(py)
+                q.eval(py - ox)
             };
             if sum <= best_sum {
                 let length = px.distance_squared(py);
@@ -401,17 +423,74 @@ impl Engine {
         if best == NONE {
             return None;
         }
-        let (key, _) = self.cost(x, best);
+        let weight = q.weight;
+        let raw = if self.optimal {
+            best_sum
+        } else if weight > 0.0 {
+            // As `placement` normalises Q_x(p_y).
+            let mean = best_sum / weight;
+            if mean.is_finite() {
+                mean
+            } else {
+                f32::INFINITY
+            }
+        } else {
+            0.0
+        };
+        let key = self.key(x, raw);
         key.is_finite().then_some(Proposal {
             key,
+            raw,
             from: x,
             to: best,
         })
     }
 
+    /// Brings x's cached proposal up to date (see [`Engine::stale`]).
+    fn refresh(&mut self, x: u32) {
+        let gained = self.stale[x as usize];
+        if gained == FRESH {
+            return;
+        }
+        self.stale[x as usize] = FRESH;
+        let cached = self.cached[x as usize];
+        // A border vertex's candidates depend on which of its edges are boundary edges,
+        // which the collapse may have changed; it looks at all of them again.
+        if gained == STALE || self.flags[x as usize] & (BORDER | LOCKED) != 0 {
+            self.cached[x as usize] = self.propose(x).unwrap_or(NO_PROPOSAL);
+            return;
+        }
+        let (key, raw) = self.cost(x, gained);
+        let better = raw < cached.raw
+            || (raw == cached.raw && cached.to != NONE && {
+                let px = self.position[x as usize];
+                px.distance_squared(self.position[gained as usize])
+                    < px.distance_squared(self.position[cached.to as usize])
+            });
+        if better && key.is_finite() {
+            self.cached[x as usize] = Proposal {
+                key,
+                raw,
+                from: x,
+                to: gained,
+            };
+        }
+    }
+
+    /// Records that x's neighbour `removed` became `kept` (see [`Engine::stale`]).
+    #[inline]
+    fn neighbour_replaced(&mut self, x: u32, removed: u32, kept: u32) {
+        let s = &mut self.stale[x as usize];
+        *s = if self.cached[x as usize].to == removed || (*s != FRESH && *s != kept) {
+            STALE
+        } else {
+            kept
+        };
+    }
+
     /// Whether x–y is a boundary edge, given x's fan: a border vertex slides only along
     /// its boundary (meshoptimizer's rule), never inwards nor across to another boundary.
-    #[inline]
+    #[inline(never)]
     fn boundary_edge(&self, fan: &[FanEntry], y: u32) -> bool {
         fan.iter()
             .filter(|f| {
@@ -454,6 +533,7 @@ impl Engine {
     /// Whether collapsing w onto u (both unlocked) keeps the mesh manifold, unflipped,
     /// non-degenerate and seam-consistent. On success, returns the number of triangles
     /// the collapse removes, and `self.map` holds the attribute-copy mapping.
+    #[inline(never)]
     fn valid(&mut self, w: u32, u: u32) -> Option<usize> {
         let s = self.next_stamp();
         self.map.clear();
@@ -519,9 +599,13 @@ impl Engine {
             return None;
         }
 
-        let pw = self.target[w as usize].position;
-        let pu = self.target[u as usize].position;
-        let (p, _) = self.placement(w, u);
+        let pw = self.position[w as usize];
+        let pu = self.position[u as usize];
+        let p = if self.optimal {
+            self.placement(w, u).0
+        } else {
+            pu
+        };
         self.placed = p;
         for i in 0..self.w_fan.len() {
             let (c, a, b) = self.w_fan[i];
@@ -542,10 +626,7 @@ impl Engine {
             {
                 return None;
             }
-            let (pa, pb) = (
-                self.target[a as usize].position,
-                self.target[b as usize].position,
-            );
+            let (pa, pb) = (self.position[a as usize], self.position[b as usize]);
             if flips(pw, p, pa, pb) {
                 return None;
             }
@@ -560,10 +641,7 @@ impl Engine {
                 if a == w || b == w {
                     continue;
                 }
-                let (pa, pb) = (
-                    self.target[a as usize].position,
-                    self.target[b as usize].position,
-                );
+                let (pa, pb) = (self.position[a as usize], self.position[b as usize]);
                 if flips(pu, p, pa, pb) {
                     return None;
                 }
@@ -579,17 +657,18 @@ impl Engine {
     }
 
     /// Collapses w onto u; [`Engine::valid`]`(w, u)` must have just returned `shared`.
-    fn collapse(&mut self, w: u32, u: u32, key: f64, raw: f64, shared: usize) {
+    #[inline(never)]
+    fn collapse(&mut self, w: u32, u: u32, key: f32, raw: f32, shared: usize) {
         if self.record {
             self.log_collapse(w, u);
         }
         self.max_cost_done = self.max_cost_done.max(raw);
         self.max_key_done = self.max_key_done.max(key);
-        let qw = self.quadric[w as usize];
+        let qw = self.quadric[w as usize].moved(self.origin[u as usize] - self.origin[w as usize]);
         self.quadric[u as usize].add(&qw);
         self.flags[u as usize] |= self.flags[w as usize];
-        self.target[u as usize].position = self.placed;
-        self.vertex_remap[w as usize] = u;
+        let u_moved = self.position[u as usize] != self.placed;
+        self.position[u as usize] = self.placed;
         self.collapsed.push(w);
         self.locked[w as usize] = true;
         self.locked[u as usize] = true;
@@ -601,25 +680,37 @@ impl Engine {
         }
         self.live_triangles -= shared;
         self.refused[u as usize] = false;
-        self.dirty[u as usize] = true;
-        self.dirty[w as usize] = true;
-        // Every current neighbour of w or u: w's triangles off the edge (from
-        // `valid`'s scratch) and all of u's (which include the edge's opposite vertices).
+        self.stale[u as usize] = STALE;
+        self.stale[w as usize] = STALE;
+        // What changed: u's quadric, the neighbourhoods of w's neighbours (w became u)
+        // and, if u moved, the candidates of u's neighbours. A neighbour of u alone that
+        // stays keeps its proposal: its quadric, its candidates and their positions are
+        // as they were (half the re-proposals of marking every neighbour). Every
+        // neighbour may have become free to collapse, so none stays refused.
         for i in 0..self.w_fan.len() {
             let (_, a, b) = self.w_fan[i];
             for y in [a, b] {
                 self.refused[y as usize] = false;
-                self.dirty[y as usize] = true;
+                self.neighbour_replaced(y, w, u);
             }
         }
         for i in 0..self.fans.of(u).len() {
             let e = self.fans.of(u)[i];
-            for y in [e.next, e.prev] {
-                let y = self.vertex_remap[y as usize] as usize;
-                self.refused[y] = false;
-                self.dirty[y] = true;
+            let (a, b) = (
+                self.vertex_remap[e.next as usize],
+                self.vertex_remap[e.prev as usize],
+            );
+            let on_edge = a == w || b == w;
+            for y in [a, b] {
+                self.refused[y as usize] = false;
+                if u_moved {
+                    self.stale[y as usize] = STALE;
+                } else if on_edge && y != w {
+                    self.neighbour_replaced(y, w, u);
+                }
             }
         }
+        self.vertex_remap[w as usize] = u;
     }
 
     /// Logs what undoing the collapse of w onto u (about to happen) takes. A corner's
@@ -650,17 +741,18 @@ impl Engine {
 
     /// Tries x's other neighbours after its proposal to `refused` was refused: the
     /// cheapest valid one is applied now if it costs no more than `key`, else deferred.
+    #[inline(never)]
     fn try_alternatives(
         &mut self,
         x: u32,
         refused: u32,
-        key: f64,
-        limit: f64,
-        max_cost: f64,
+        key: f32,
+        limit: f32,
+        max_cost: f32,
         tries: usize,
     ) -> bool {
         self.alternatives.clear();
-        let px = self.target[x as usize].position;
+        let px = self.position[x as usize];
         let border = self.flags[x as usize] & BORDER != 0;
         for i in 0..self.fans.of(x).len() {
             let e = self.fans.of(x)[i];
@@ -676,8 +768,8 @@ impl Engine {
                 }
                 let (k, raw) = self.cost(x, y);
                 if raw <= max_cost && k <= limit {
-                    let length = px.distance_squared(self.target[y as usize].position);
-                    self.alternatives.push((k, length, y));
+                    let length = px.distance_squared(self.position[y as usize]);
+                    self.alternatives.push((k, length, y, raw));
                 }
             }
         }
@@ -686,18 +778,18 @@ impl Engine {
                 .then(a.1.total_cmp(&b.1))
                 .then(a.2.cmp(&b.2))
         });
-        self.alternatives.dedup_by_key(|&mut (_, _, y)| y);
+        self.alternatives.dedup_by_key(|&mut (_, _, y, _)| y);
         for i in 0..self.alternatives.len().min(tries) {
-            let (k, _, y) = self.alternatives[i];
+            let (k, _, y, raw) = self.alternatives[i];
             if k <= key {
                 if let Some(shared) = self.valid(x, y) {
-                    let (_, raw) = self.cost(x, y);
                     self.collapse(x, y, k, raw, shared);
                     return true;
                 }
             } else {
                 // Checked again when its turn comes; the neighbourhood may change.
-                self.deferred.push(Reverse((k.to_bits(), x, y)));
+                self.deferred
+                    .push(Reverse((k.to_bits(), x, y, raw.to_bits())));
                 return true;
             }
         }
@@ -707,10 +799,11 @@ impl Engine {
     /// Sorts `proposals` by key (LSD radix sort on the f32 bits of the keys, 11 bits a
     /// digit, moving the proposals themselves so that the pass then reads them in
     /// order; stable, so ties stay in vertex order).
+    #[inline(never)]
     fn sort_proposals(&mut self) {
         #[inline]
         fn bits(p: &Proposal) -> u32 {
-            (p.key as f32).to_bits()
+            p.key.to_bits()
         }
         let count = self.proposals.len();
         let mut histogram = [[0u32; 2048]; 3];
@@ -721,14 +814,7 @@ impl Engine {
             histogram[2][(k >> 22) as usize] += 1;
         }
         self.sorted.clear();
-        self.sorted.resize(
-            count,
-            Proposal {
-                key: 0.0,
-                from: 0,
-                to: 0,
-            },
-        );
+        self.sorted.resize(count, NO_PROPOSAL);
         for (digit, counts) in histogram.iter_mut().enumerate() {
             let shift = 11 * digit;
             // A digit shared by every key sorts nothing.
@@ -752,11 +838,17 @@ impl Engine {
 
     /// Applies the vertex and attribute remaps of the pass and drops the triangles that
     /// collapsed, keeping the rest in order.
+    #[inline(never)]
     fn end_pass(&mut self) {
         let topo = &mut self.topo;
         let mut kept = 0;
         for t in 0..topo.triangle_count() {
-            let v = [0, 1, 2].map(|k| self.vertex_remap[topo.corner_vertex[3 * t + k] as usize]);
+            let corners = &topo.corner_vertex[3 * t..3 * t + 3];
+            let v = [
+                self.vertex_remap[corners[0] as usize],
+                self.vertex_remap[corners[1] as usize],
+                self.vertex_remap[corners[2] as usize],
+            ];
             if v[0] == v[1] || v[1] == v[2] || v[0] == v[2] {
                 continue;
             }
@@ -809,10 +901,7 @@ impl Engine {
                 if self.refused[x as usize] {
                     continue;
                 }
-                if self.dirty[x as usize] {
-                    self.cached[x as usize] = self.propose(x).unwrap_or(NO_PROPOSAL);
-                    self.dirty[x as usize] = false;
-                }
+                self.refresh(x);
                 let p = self.cached[x as usize];
                 if p.to != NONE {
                     self.proposals.push(p);
@@ -826,7 +915,7 @@ impl Engine {
             let pass_limit = if !relaxed && goal_rank < self.proposals.len() {
                 PASS_ERROR_FACTOR * self.proposals[goal_rank].key
             } else {
-                f64::INFINITY
+                f32::INFINITY
             };
             let start_triangles = self.live_triangles;
             let mut bound_hit = false;
@@ -837,11 +926,15 @@ impl Engine {
                     break;
                 }
                 let from_sorted = self.proposals.get(next).copied();
-                let from_deferred = self.deferred.peek().map(|&Reverse((k, x, y))| Proposal {
-                    key: f64::from_bits(k),
-                    from: x,
-                    to: y,
-                });
+                let from_deferred =
+                    self.deferred
+                        .peek()
+                        .map(|&Reverse((key, from, to, raw))| Proposal {
+                            key: f32::from_bits(key),
+                            raw: f32::from_bits(raw),
+                            from,
+                            to,
+                        });
                 let p = match (from_sorted, from_deferred) {
                     (Some(s), Some(d)) if d.key < s.key => {
                         self.deferred.pop();
@@ -876,7 +969,8 @@ impl Engine {
                 if self.locked[y as usize] {
                     continue;
                 }
-                let (key, raw) = self.cost(x, y);
+                // Both endpoints are unlocked, so the proposal's cost is still exact.
+                let (key, raw) = (p.key, p.raw);
                 let mut invalid = false;
                 if raw > settings.max_cost {
                     bound_hit = true;
@@ -915,10 +1009,10 @@ impl Engine {
         };
         Outcome {
             moved: if self.optimal {
-                self.target
+                self.position
                     .iter()
-                    .zip(&self.topo.position)
-                    .map(|(t, &p)| (t.position != p).then_some(t.position))
+                    .zip(&self.origin)
+                    .map(|(&p, &o)| (p != o).then_some(p))
                     .collect()
             } else {
                 Vec::new()
@@ -935,7 +1029,7 @@ impl Engine {
 /// acos([`FLIP_COS`]) or makes it degenerate. A face that was already degenerate has no
 /// orientation to keep; it only must not stay degenerate.
 #[inline]
-fn flips(pw: DVec3, pu: DVec3, pa: DVec3, pb: DVec3) -> bool {
+fn flips(pw: Vec3, pu: Vec3, pa: Vec3, pb: Vec3) -> bool {
     let before = (pa - pw).cross(pb - pw);
     let after = (pa - pu).cross(pb - pu);
     let (l0, l1) = (before.length_squared(), after.length_squared());

@@ -258,8 +258,8 @@ fn run(
     let settings = collapse::Settings {
         optimal: options.placement == Placement::Optimal,
         target_triangles,
-        max_cost: max_error * max_error,
-        feature_weight: f64::from(options.feature_weight),
+        max_cost: (max_error * max_error) as f32,
+        feature_weight: options.feature_weight,
         crease_cos: f64::from(options.crease_angle_deg).to_radians().cos(),
         keep_seams: options.keep_seams,
         record,
@@ -281,7 +281,7 @@ fn run(
         }
         for (position, &v) in positions.iter_mut().zip(&used) {
             if let Some(p) = outcome.moved[welded_of[v as usize] as usize] {
-                let moved = (topo.centre + p * topo.diagonal).as_vec3();
+                let moved = (topo.centre + p.as_dvec3() * topo.diagonal).as_vec3();
                 if moved.is_finite() {
                     *position = moved;
                 }
@@ -298,7 +298,7 @@ fn run(
         Vec::new()
     };
     let triangles = simplified.triangle_count();
-    let error = outcome.max_cost.sqrt() as f32;
+    let error = outcome.max_cost.sqrt();
     let result = Simplified {
         mesh: simplified,
         vertex_origin: used,

@@ -9,49 +9,71 @@
 //! squared distance — independent of how many faces were merged in, and comparable across
 //! a mesh with faces of very different sizes (meshoptimizer normalises the same way).
 //!
-//! Stored in f64: at a vertex lying on all of its planes the three terms of vᵀQv cancel to
-//! ~0, and f32 leaves a residue of ~1e-7 of the terms — the same order as the errors we
-//! want to rank (1e-6 of the squared bbox diagonal is an error of 0.1 %). Positions are
-//! first normalised to the unit bbox diagonal (see `crate::weld`), so the terms are O(1).
+//! Stored in f32, each in a frame of its own: the coordinates are offsets from the
+//! vertex's input position, not from the mesh's centre. In a shared frame the three terms
+//! of vᵀQv are O(1) and cancel to the error at a vertex lying near its planes, so f32
+//! leaves a residue of ~1e-7 of the bbox diagonal² — the order of the errors to rank. In
+//! the vertex's own frame its planes pass through (or near) the origin, b and c start at
+//! ~0, and every term is of the order of the error itself, so f32 keeps ~7 digits of
+//! *that*. Merging a quadric into another vertex's moves it into that frame
+//! ([`Quadric::moved`]), exactly: the translated quadric's constant term is the first
+//! one's error at the new origin, which the collapse had just ranked. Half the bytes of
+//! f64 is what makes the passes fast: the quadrics of a 35k-vertex model then stay in the
+//! L2 cache with the fans and positions.
 
 use std::cmp::Ordering;
 
-use meshwalk_geom::DVec3;
+use meshwalk_geom::{DVec3, Vec3};
 
-/// The symmetric 4×4 matrix Σ wᵢ pᵢ pᵢᵀ in its 10 distinct coefficients, plus Σ wᵢ.
+/// The symmetric 4×4 matrix Σ wᵢ pᵢ pᵢᵀ in its 10 distinct coefficients, plus Σ wᵢ, in
+/// the frame of one vertex (see the module notes).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct Quadric {
-    a00: f64,
-    a11: f64,
-    a22: f64,
-    a01: f64,
-    a02: f64,
-    a12: f64,
-    b0: f64,
-    b1: f64,
-    b2: f64,
-    c: f64,
-    pub(crate) weight: f64,
+    a00: f32,
+    a11: f32,
+    a22: f32,
+    a01: f32,
+    a02: f32,
+    a12: f32,
+    b0: f32,
+    b1: f32,
+    b2: f32,
+    c: f32,
+    pub(crate) weight: f32,
 }
 
 impl Quadric {
-    /// w · K_p for the plane through `point` with unit `normal`.
+    /// w · K_p for the plane with unit `normal` whose signed distance from the frame's
+    /// origin is `offset` (n · origin + d: 0 for a plane through the origin).
     #[inline]
-    pub(crate) fn from_plane(normal: DVec3, point: DVec3, weight: f64) -> Quadric {
-        let d = -normal.dot(point);
+    pub(crate) fn from_plane(normal: DVec3, offset: f64, weight: f64) -> Quadric {
         let [a, b, c] = normal.to_array();
+        let d = offset;
+        let q = [
+            a * a,
+            b * b,
+            c * c,
+            a * b,
+            a * c,
+            b * c,
+            a * d,
+            b * d,
+            c * d,
+            d * d,
+        ]
+        .map(|x| (weight * x) as f32);
         Quadric {
-            a00: weight * a * a,
-            a11: weight * b * b,
-            a22: weight * c * c,
-            a01: weight * a * b,
-            a02: weight * a * c,
-            a12: weight * b * c,
-            b0: weight * a * d,
-            b1: weight * b * d,
-            b2: weight * c * d,
-            c: weight * d * d,
-            weight,
+            a00: q[0],
+            a11: q[1],
+            a22: q[2],
+            a01: q[3],
+            a02: q[4],
+            a12: q[5],
+            b0: q[6],
+            b1: q[7],
+            b2: q[8],
+            c: q[9],
+            weight: weight as f32,
         }
     }
 
@@ -70,22 +92,44 @@ impl Quadric {
         self.weight += other.weight;
     }
 
-    /// vᵀ Q v: the weighted sum of squared distances from `v` to the planes. Clamped at 0,
-    /// since rounding can take a true 0 slightly negative.
+    /// The same quadric in the frame whose origin is at `t` in this one's: Q'(v) = Q(v + t),
+    /// so A stays, b' = A t + b and c' = Q(t).
     #[inline]
-    pub(crate) fn eval(&self, v: DVec3) -> f64 {
+    pub(crate) fn moved(&self, t: Vec3) -> Quadric {
+        let [x, y, z] = t.to_array();
+        let b0 = self.a00 * x + self.a01 * y + self.a02 * z + self.b0;
+        let b1 = self.a01 * x + self.a11 * y + self.a12 * z + self.b1;
+        let b2 = self.a02 * x + self.a12 * y + self.a22 * z + self.b2;
+        Quadric {
+            b0,
+            b1,
+            b2,
+            c: self.raw(t),
+            ..*self
+        }
+    }
+
+    /// vᵀ Q v, unclamped.
+    #[inline]
+    fn raw(&self, v: Vec3) -> f32 {
         let [x, y, z] = v.to_array();
-        let r = x * (self.a00 * x + 2.0 * (self.a01 * y + self.a02 * z + self.b0))
+        x * (self.a00 * x + 2.0 * (self.a01 * y + self.a02 * z + self.b0))
             + y * (self.a11 * y + 2.0 * (self.a12 * z + self.b1))
             + z * (self.a22 * z + 2.0 * self.b2)
-            + self.c;
-        r.max(0.0)
+            + self.c
+    }
+
+    /// vᵀ Q v (v in this quadric's frame): the weighted sum of squared distances from `v`
+    /// to the planes. Clamped at 0, since rounding can take a true 0 slightly negative.
+    #[inline]
+    pub(crate) fn eval(&self, v: Vec3) -> f32 {
+        self.raw(v).max(0.0)
     }
 
     /// [`Quadric::eval`] divided by the weight: a weighted mean squared distance. (The
     /// collapse engine forms it from cached parts; see `Engine::cost`.)
     #[cfg(test)]
-    pub(crate) fn error(&self, v: DVec3) -> f64 {
+    pub(crate) fn error(&self, v: Vec3) -> f32 {
         if self.weight > 0.0 {
             self.eval(v) / self.weight
         } else {
@@ -93,14 +137,15 @@ impl Quadric {
         }
     }
 
-    /// The point minimising vᵀQv (eq. 5: A v = −b with A the upper 3×3 block), or `None`
-    /// when A is singular — a flat or cylindrical neighbourhood, where a whole plane or
-    /// line of points is optimal. "Singular" is judged relative to the matrix's own scale,
-    /// so that tiny and huge faces are treated alike.
-    #[allow(dead_code)] // for optimal placement, not wired yet
-    pub(crate) fn minimiser(&self) -> Option<DVec3> {
-        let (a00, a11, a22) = (self.a00, self.a11, self.a22);
-        let (a01, a02, a12) = (self.a01, self.a02, self.a12);
+    /// The point minimising vᵀQv (eq. 5: A v = −b with A the upper 3×3 block), in this
+    /// quadric's frame, or `None` when A is singular — a flat or cylindrical neighbourhood,
+    /// where a whole plane or line of points is optimal. "Singular" is judged relative to
+    /// the matrix's own scale, so that tiny and huge faces are treated alike. Solved in
+    /// f64: the determinant's cofactors cancel.
+    pub(crate) fn minimiser(&self) -> Option<Vec3> {
+        let f = |x: f32| f64::from(x);
+        let (a00, a11, a22) = (f(self.a00), f(self.a11), f(self.a22));
+        let (a01, a02, a12) = (f(self.a01), f(self.a02), f(self.a12));
         let c00 = a11 * a22 - a12 * a12;
         let c01 = a02 * a12 - a01 * a22;
         let c02 = a01 * a12 - a02 * a11;
@@ -108,19 +153,20 @@ impl Quadric {
         let scale = a00 + a11 + a22;
         // det ~ scale³ for a well-conditioned A; 1e-6 (three eigenvalues in a ratio no
         // worse than ~1:1e-6 of the trace) keeps solutions that stay near the planes.
-        if det.abs().partial_cmp(&(1e-6 * scale * scale * scale)) != Some(Ordering::Greater) {
+        if det.abs().partial_cmp(&(1e-4 * scale * scale * scale)) != Some(Ordering::Greater) {
             return None;
         }
         let c11 = a00 * a22 - a02 * a02;
         let c12 = a01 * a02 - a00 * a12;
         let c22 = a00 * a11 - a01 * a01;
         let inv = 1.0 / det;
-        let (b0, b1, b2) = (-self.b0, -self.b1, -self.b2);
+        let (b0, b1, b2) = (-f(self.b0), -f(self.b1), -f(self.b2));
         let v = DVec3::new(
             (c00 * b0 + c01 * b1 + c02 * b2) * inv,
             (c01 * b0 + c11 * b1 + c12 * b2) * inv,
             (c02 * b0 + c12 * b1 + c22 * b2) * inv,
-        );
+        )
+        .as_vec3();
         v.is_finite().then_some(v)
     }
 }
@@ -131,26 +177,46 @@ mod tests {
 
     #[test]
     fn a_plane_quadric_measures_squared_distance() {
-        let q = Quadric::from_plane(DVec3::Z, DVec3::new(5.0, 7.0, 1.0), 2.0);
-        assert_eq!(q.eval(DVec3::new(3.0, -4.0, 4.0)), 2.0 * 9.0);
-        assert_eq!(q.error(DVec3::new(3.0, -4.0, 4.0)), 9.0);
-        assert_eq!(q.error(DVec3::new(0.0, 0.0, 1.0)), 0.0);
+        // The plane z = 1, in a frame whose origin lies 1 below it.
+        let q = Quadric::from_plane(DVec3::Z, -1.0, 2.0);
+        assert_eq!(q.eval(Vec3::new(3.0, -4.0, 4.0)), 2.0 * 9.0);
+        assert_eq!(q.error(Vec3::new(3.0, -4.0, 4.0)), 9.0);
+        assert_eq!(q.error(Vec3::new(0.0, 0.0, 1.0)), 0.0);
+    }
+
+    #[test]
+    fn a_moved_quadric_measures_from_its_new_origin() {
+        let mut q = Quadric::from_plane(DVec3::new(0.6, 0.8, 0.0), 0.25, 1.5);
+        q.add(&Quadric::from_plane(DVec3::Z, -0.5, 0.5));
+        let t = Vec3::new(0.5, -0.25, 2.0);
+        let moved = q.moved(t);
+        for v in [
+            Vec3::ZERO,
+            Vec3::new(1.0, 2.0, -3.0),
+            Vec3::new(-0.5, 0.25, -2.0),
+        ] {
+            let (here, there) = (moved.eval(v), q.eval(v + t));
+            assert!(
+                (here - there).abs() <= 1e-5 * there.max(1.0),
+                "{here} vs {there}"
+            );
+        }
     }
 
     #[test]
     fn three_orthogonal_planes_have_their_corner_as_minimiser() {
         let corner = DVec3::new(1.0, 2.0, 3.0);
-        let mut q = Quadric::from_plane(DVec3::X, corner, 1.0);
-        q.add(&Quadric::from_plane(DVec3::Y, corner, 1.0));
-        q.add(&Quadric::from_plane(DVec3::Z, corner, 1.0));
+        let mut q = Quadric::from_plane(DVec3::X, -corner.x, 1.0);
+        q.add(&Quadric::from_plane(DVec3::Y, -corner.y, 1.0));
+        q.add(&Quadric::from_plane(DVec3::Z, -corner.z, 1.0));
         let v = q.minimiser().unwrap();
-        assert!((v - corner).length() < 1e-12);
+        assert!((v - corner.as_vec3()).length() < 1e-6);
     }
 
     #[test]
     fn two_planes_are_singular() {
-        let mut q = Quadric::from_plane(DVec3::X, DVec3::ZERO, 1.0);
-        q.add(&Quadric::from_plane(DVec3::Y, DVec3::ZERO, 1.0));
+        let mut q = Quadric::from_plane(DVec3::X, 0.0, 1.0);
+        q.add(&Quadric::from_plane(DVec3::Y, 0.0, 1.0));
         assert_eq!(q.minimiser(), None);
     }
 }

@@ -212,32 +212,41 @@ pub(crate) struct Fans {
 impl Fans {
     /// Rebuilds the fans of `vertex_count` vertices from `corner_vertex`.
     pub(crate) fn rebuild(&mut self, corner_vertex: &[u32], vertex_count: usize) {
+        // offset[v + 1] counts v's corners, then becomes the start of v's fan, then (as
+        // the fill advances it) its end — which is the start of v + 1's.
         self.offset.clear();
         self.offset.resize(vertex_count + 1, 0);
         for &v in corner_vertex {
             self.offset[v as usize + 1] += 1;
         }
-        for v in 0..vertex_count {
-            self.offset[v + 1] += self.offset[v];
+        let mut start = 0;
+        for slot in &mut self.offset[1..] {
+            let count = *slot;
+            *slot = start;
+            start += count;
         }
-        self.entry.clear();
-        self.entry.resize(corner_vertex.len(), FanEntry::default());
-        // Fill from the back so that each fan ends up in increasing corner order.
-        for (t, tri) in corner_vertex.chunks_exact(3).enumerate().rev() {
-            for k in (0..3).rev() {
-                let v = tri[k] as usize;
-                let slot = &mut self.offset[v + 1];
-                *slot -= 1;
+        // Every entry is written below, so the old ones need no clearing.
+        self.entry.resize(
+            corner_vertex.len().max(self.entry.len()),
+            FanEntry::default(),
+        );
+        self.entry.truncate(corner_vertex.len());
+        for (t, tri) in corner_vertex.chunks_exact(3).enumerate() {
+            let corner = 3 * t as u32;
+            for (k, next, prev) in [
+                (0, tri[1], tri[2]),
+                (1, tri[2], tri[0]),
+                (2, tri[0], tri[1]),
+            ] {
+                let slot = &mut self.offset[tri[k] as usize + 1];
                 self.entry[*slot as usize] = FanEntry {
-                    corner: (3 * t + k) as u32,
-                    next: tri[(k + 1) % 3],
-                    prev: tri[(k + 2) % 3],
+                    corner: corner + k as u32,
+                    next,
+                    prev,
                 };
+                *slot += 1;
             }
         }
-        // offset[v + 1] now holds the start of v's fan; shift back by one vertex.
-        self.offset.rotate_left(1);
-        self.offset[vertex_count] = corner_vertex.len() as u32;
     }
 
     /// The fan of `v`.
