@@ -139,6 +139,9 @@ pub(crate) struct Engine {
     origin: Vec<Vec3>,
     /// Current position of each vertex: its origin, except where a full collapse moved it.
     position: Vec<Vec3>,
+    /// Unit normal of each working triangle's input triangle (zero if that was
+    /// degenerate), kept in step with the working triangles.
+    source_normal: Vec<Vec3>,
     flags: Vec<u8>,
     /// Welded vertex → the vertex it collapsed onto in this pass (itself if none).
     vertex_remap: Vec<u32>,
@@ -245,6 +248,7 @@ impl Engine {
             quadric,
             position: origin.clone(),
             origin,
+            source_normal: unit_normals,
             flags: classified.flags,
             vertex_remap: (0..n as u32).collect(),
             attribute_remap: (0..topo.attribute_count as u32).collect(),
@@ -627,7 +631,7 @@ impl Engine {
                 return None;
             }
             let (pa, pb) = (self.position[a as usize], self.position[b as usize]);
-            if flips(pw, p, pa, pb) {
+            if flips(pw, p, pa, pb) || self.turns_away(c, p, pa, pb) {
                 return None;
             }
         }
@@ -642,12 +646,24 @@ impl Engine {
                     continue;
                 }
                 let (pa, pb) = (self.position[a as usize], self.position[b as usize]);
-                if flips(pu, p, pa, pb) {
+                if flips(pu, p, pa, pb) || self.turns_away(e.corner, p, pa, pb) {
                     return None;
                 }
             }
         }
         Some(shared)
+    }
+
+    /// Whether the triangle of `corner`, about to become (p, pa, pb), would face away
+    /// from its own input triangle. [`flips`] compares each collapse with the step
+    /// before, so a face could turn by nearly its limit at every step and end up facing
+    /// backwards (the shared models had such faces after five collapses).
+    #[inline]
+    fn turns_away(&self, corner: u32, p: Vec3, pa: Vec3, pb: Vec3) -> bool {
+        (pa - p)
+            .cross(pb - p)
+            .dot(self.source_normal[(corner / 3) as usize])
+            < 0.0
     }
 
     fn has_triangle(&self, u: u32, a: u32, b: u32) -> bool {
@@ -859,12 +875,14 @@ impl Engine {
             }
             topo.source_triangle[kept] = topo.source_triangle[t];
             topo.material[kept] = topo.material[t];
+            self.source_normal[kept] = self.source_normal[t];
             kept += 1;
         }
         topo.corner_vertex.truncate(3 * kept);
         topo.corner_attribute.truncate(3 * kept);
         topo.source_triangle.truncate(kept);
         topo.material.truncate(kept);
+        self.source_normal.truncate(kept);
         debug_assert_eq!(kept, self.live_triangles);
         for &w in &self.collapsed {
             self.vertex_remap[w as usize] = w;

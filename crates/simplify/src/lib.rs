@@ -150,6 +150,9 @@ pub struct Simplified {
     /// For each vertex of `mesh`, the input vertex it is (with optimal placement: whose
     /// attributes it carries; its position may have moved).
     pub vertex_origin: Vec<u32>,
+    /// For each triangle of `mesh`, the input triangle it is (increasing): its corners
+    /// may have moved to other vertices, its winding and material are the input's.
+    pub source_triangle: Vec<u32>,
     /// Triangles in `mesh`.
     pub triangles: usize,
     /// The error reached, as a fraction of the input's bbox diagonal: the square root of
@@ -302,6 +305,7 @@ fn run(
     let result = Simplified {
         mesh: simplified,
         vertex_origin: used,
+        source_triangle: topo.source_triangle.clone(),
         triangles,
         error: if error.is_finite() { error } else { f32::MAX },
         target_reached: match options.target {
@@ -467,8 +471,8 @@ impl Progressive {
 /// level i aims at `round(ratios[i] × triangles)`. `options.target` is ignored; the
 /// other options apply to every level.
 ///
-/// In each [`Simplified`]: `mesh` is the level, `vertex_origin` names vertices of the
-/// *original* `mesh`, `error` is the sum of the chain's step errors up to this level,
+/// In each [`Simplified`]: `mesh` is the level, `vertex_origin` and `source_triangle`
+/// name vertices and triangles of the *original* `mesh`, `error` is the sum of the chain's step errors up to this level,
 /// each rescaled to the original's bbox diagonal (a bound-like figure, not a
 /// measurement: use [`compare`] against the original for that), and `target_reached` /
 /// `stop` are this level's own.
@@ -514,6 +518,9 @@ pub fn lod_chain(
         if let Some(parent) = levels.last() {
             for v in &mut level.vertex_origin {
                 *v = parent.vertex_origin[*v as usize];
+            }
+            for t in &mut level.source_triangle {
+                *t = parent.source_triangle[*t as usize];
             }
             level.error = parent.error + (f64::from(level.error) * step_scale) as f32;
         }

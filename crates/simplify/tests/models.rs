@@ -1,71 +1,11 @@
 //! The shared real models at 50 / 25 / 10 %: targets reached (or the reason why not),
 //! valid meshes without NaN, and watertight models staying watertight.
 
-use std::path::Path;
+mod common;
 
-use meshwalk_mesh::{topology_stats, IndexedMesh};
+use common::models::{all_seams, load, MODELS};
+use meshwalk_mesh::topology_stats;
 use meshwalk_simplify::{simplify, Placement, SimplifyOptions, Stop, Target};
-
-const MODELS: [&str; 9] = [
-    "stanford-bunny",
-    "fandisk",
-    "rocker-arm",
-    "spot",
-    "beetle",
-    "cow",
-    "teapot",
-    "suzanne",
-    "tree",
-];
-
-fn load(name: &str) -> Option<IndexedMesh> {
-    let path = format!(
-        "{}/../../../shared/models/{name}.obj",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    if !Path::new(&path).exists() {
-        eprintln!("skipping: {path} not found");
-        return None;
-    }
-    let loaded = meshwalk_io::load(Path::new(&path), &meshwalk_io::LoadOptions::default())
-        .unwrap_or_else(|e| panic!("{path}: {e:?}"));
-    let mut objects = loaded.scene.objects.into_iter();
-    let mut mesh = objects.next().expect("one object").mesh;
-    // Several objects (groups) become one mesh, so the whole model is simplified at once.
-    for object in objects {
-        let offset = mesh.positions.len() as u32;
-        let first = mesh.triangle_count() as u32;
-        mesh.positions.extend(&object.mesh.positions);
-        mesh.indices
-            .extend(object.mesh.indices.iter().map(|i| i + offset));
-        match (&mut mesh.uvs, &object.mesh.uvs) {
-            (Some(a), Some(b)) => a.extend(b),
-            _ => mesh.uvs = None,
-        }
-        match (&mut mesh.normals, &object.mesh.normals) {
-            (Some(a), Some(b)) => a.extend(b),
-            _ => mesh.normals = None,
-        }
-        mesh.material_ranges
-            .extend(
-                object
-                    .mesh
-                    .material_ranges
-                    .iter()
-                    .map(|r| meshwalk_mesh::MaterialRange {
-                        first_triangle: r.first_triangle + first,
-                        ..*r
-                    }),
-            );
-    }
-    Some(mesh)
-}
-
-/// Models on which a seam-keeping run cannot move at all, and why.
-const ALL_SEAMS: [(&str, &str); 1] = [(
-    "tree",
-    "1,498 UV copies on 413 positions: nearly every triangle is its own UV chart",
-)];
 
 #[test]
 fn shared_models_reach_50_25_10_percent_validly() {
@@ -73,7 +13,7 @@ fn shared_models_reach_50_25_10_percent_validly() {
         let Some(mesh) = load(name) else { continue };
         let before = topology_stats(&mesh);
         let watertight = before.boundary_edges == 0 && before.non_manifold_edges == 0;
-        let all_seams = ALL_SEAMS.iter().find(|(n, _)| *n == name);
+        let all_seams = all_seams(name);
         for (ratio, placement) in [0.5, 0.25, 0.1]
             .into_iter()
             .flat_map(|r| [(r, Placement::Endpoint), (r, Placement::Optimal)])
@@ -83,7 +23,7 @@ fn shared_models_reach_50_25_10_percent_validly() {
                 placement,
                 ..SimplifyOptions::default()
             };
-            if let Some((_, why)) = all_seams {
+            if let Some(why) = all_seams {
                 let kept = simplify(&mesh, &options).unwrap();
                 assert_eq!(kept.stop, Stop::NoValidCollapse, "{name}: {why}");
                 assert_eq!(kept.triangles, mesh.triangle_count(), "{name}: {why}");

@@ -1,5 +1,9 @@
-//! Tiny hand-made meshes shared by the tests.
+//! Helpers shared by the tests: tiny hand-made meshes here, the shared real models in
+//! `models`, the nearest triangles of a mesh to a point in `nearest`.
 #![allow(dead_code)]
+
+pub mod models;
+pub mod nearest;
 
 use meshwalk_geom::{Vec2, Vec3};
 use meshwalk_mesh::{IndexedMesh, MaterialRange};
