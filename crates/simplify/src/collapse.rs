@@ -66,6 +66,9 @@ const MAX_TRIES: usize = 8;
 /// about a third of proposals locked by earlier ones, the goal's cost is reached early.
 const PASS_ERROR_FACTOR: f32 = 1.0;
 
+/// Fewest proposals that [`Engine::sort_proposals`] radix-sorts.
+const RADIX_SORT_MIN: usize = 4096;
+
 /// Raw costs closer than this (squared fraction of the bbox diagonal: an error of 3e-8)
 /// are a tie between placements — rounding, not geometry.
 const PLACEMENT_TIE: f32 = 1e-15;
@@ -289,7 +292,7 @@ impl Engine {
     /// keeps the cheapest, so it never costs more than the half-edge collapse. A
     /// minimiser farther than an edge length from the midpoint is refused: there the
     /// system is near-singular and its solution a numerical accident.
-    #[inline(never)]
+    #[inline]
     fn placement(&self, x: u32, y: u32) -> (Vec3, f32) {
         let qx = &self.quadric[x as usize];
         let ox = self.origin[x as usize];
@@ -385,7 +388,6 @@ impl Engine {
     /// would swallow its whole flat neighbourhood into a fan that then refuses every
     /// further collapse. An interior vertex meets each neighbour as the next corner of
     /// one of its triangles; a border vertex also needs the previous corners.
-    #[inline(never)]
     fn propose(&self, x: u32) -> Option<Proposal> {
         let flags = self.flags[x as usize];
         if flags & LOCKED != 0 {
@@ -416,11 +418,17 @@ impl Engine {
                 consider(e.next);
             }
         } else {
-            for e in fan {
-                for y in [e.next, e.prev] {
-                    if self.boundary_edge(fan, y) {
-                        consider(y);
-                    }
+            // A border vertex slides only along its boundary (meshoptimizer's rule),
+            // never inwards nor across to another boundary: onto a neighbour y whose
+            // edge x–y is not shared by exactly two triangles. At the pass start every
+            // fan entry is live and unremapped, so that is y appearing once, or three
+            // times or more, among the fan's next and previous corners: counted in one
+            // sort of those rather than a sweep of the fan per candidate.
+            let mut neighbours: Vec<u32> = fan.iter().flat_map(|e| [e.next, e.prev]).collect();
+            neighbours.sort_unstable();
+            for run in neighbours.chunk_by(|a, b| a == b) {
+                if run.len() != 2 {
+                    consider(run[0]);
                 }
             }
         }
@@ -494,7 +502,7 @@ impl Engine {
 
     /// Whether x–y is a boundary edge, given x's fan: a border vertex slides only along
     /// its boundary (meshoptimizer's rule), never inwards nor across to another boundary.
-    #[inline(never)]
+    #[inline]
     fn boundary_edge(&self, fan: &[FanEntry], y: u32) -> bool {
         fan.iter()
             .filter(|f| {
@@ -537,7 +545,6 @@ impl Engine {
     /// Whether collapsing w onto u (both unlocked) keeps the mesh manifold, unflipped,
     /// non-degenerate and seam-consistent. On success, returns the number of triangles
     /// the collapse removes, and `self.map` holds the attribute-copy mapping.
-    #[inline(never)]
     fn valid(&mut self, w: u32, u: u32) -> Option<usize> {
         let s = self.next_stamp();
         self.map.clear();
@@ -673,7 +680,6 @@ impl Engine {
     }
 
     /// Collapses w onto u; [`Engine::valid`]`(w, u)` must have just returned `shared`.
-    #[inline(never)]
     fn collapse(&mut self, w: u32, u: u32, key: f32, raw: f32, shared: usize) {
         if self.record {
             self.log_collapse(w, u);
@@ -757,7 +763,6 @@ impl Engine {
 
     /// Tries x's other neighbours after its proposal to `refused` was refused: the
     /// cheapest valid one is applied now if it costs no more than `key`, else deferred.
-    #[inline(never)]
     fn try_alternatives(
         &mut self,
         x: u32,
@@ -812,16 +817,22 @@ impl Engine {
         false
     }
 
-    /// Sorts `proposals` by key (LSD radix sort on the f32 bits of the keys, 11 bits a
-    /// digit, moving the proposals themselves so that the pass then reads them in
-    /// order; stable, so ties stay in vertex order).
-    #[inline(never)]
+    /// Sorts `proposals` by key, ties in vertex order (the order they were gathered in):
+    /// an LSD radix sort on the f32 bits of the keys, 11 bits a digit, moving the
+    /// proposals themselves so that the pass then reads them in order. Below
+    /// [`RADIX_SORT_MIN`] proposals the radix sort's fixed cost (three 2048-entry
+    /// histograms a pass) outweighs a comparison sort's.
     fn sort_proposals(&mut self) {
         #[inline]
         fn bits(p: &Proposal) -> u32 {
             p.key.to_bits()
         }
         let count = self.proposals.len();
+        if count < RADIX_SORT_MIN {
+            // Non-negative f32 keys order as their bits.
+            self.proposals.sort_unstable_by_key(|p| (bits(p), p.from));
+            return;
+        }
         let mut histogram = [[0u32; 2048]; 3];
         for p in &self.proposals {
             let k = bits(p);
@@ -854,7 +865,6 @@ impl Engine {
 
     /// Applies the vertex and attribute remaps of the pass and drops the triangles that
     /// collapsed, keeping the rest in order.
-    #[inline(never)]
     fn end_pass(&mut self) {
         let topo = &mut self.topo;
         let mut kept = 0;
