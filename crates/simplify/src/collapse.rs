@@ -526,13 +526,6 @@ impl Engine {
         self.stamp
     }
 
-    fn copy_target(&self, from: u32) -> Option<u32> {
-        self.map
-            .iter()
-            .find(|&&(f, _)| f == from)
-            .map(|&(_, to)| to)
-    }
-
     /// The current other two vertices of a fan entry's triangle, or `None` when the
     /// triangle collapsed in this pass. Only for fans of unlocked vertices.
     #[inline]
@@ -547,34 +540,60 @@ impl Engine {
     /// the collapse removes, and `self.map` holds the attribute-copy mapping.
     fn valid(&mut self, w: u32, u: u32) -> Option<usize> {
         let s = self.next_stamp();
-        self.map.clear();
-        let ca = &self.topo.corner_attribute;
+        let shared = self.keeps_link(w, u, s)?;
+        let p = if self.optimal {
+            self.placement(w, u).0
+        } else {
+            self.position[u as usize]
+        };
+        self.placed = p;
+        self.keeps_faces(w, u, p, s).then_some(shared)
+    }
 
+    /// The topological half of [`Engine::valid`]: gathers w's triangles off the edge
+    /// into `w_fan` and the attribute copies into `map`, marks w's neighbours with stamp
+    /// `s` (and the common ones with `s + 1`), and checks the link condition and seams.
+    /// Returns the number of triangles on the edge.
+    ///
+    /// Reads its arrays through local borrows: through `self` every access would reload
+    /// each array's pointer and length after every write.
+    fn keeps_link(&mut self, w: u32, u: u32, s: u32) -> Option<usize> {
+        let Engine {
+            fans,
+            vertex_remap: remap,
+            mark,
+            map,
+            w_fan,
+            topo,
+            flags,
+            ..
+        } = self;
+        let ca = &topo.corner_attribute[..];
+        map.clear();
+        w_fan.clear();
         // The triangles on the edge w–u; each pairs one copy of w with one of u. The
         // others are kept (remapped) for the tests below.
         let (mut shared, mut w_live) = (0, 0);
-        self.w_fan.clear();
-        for i in 0..self.fans.of(w).len() {
-            let e = self.fans.of(w)[i];
-            let Some((a, b)) = self.live_others(e) else {
+        for &e in fans.of(w) {
+            let Some((a, b)) = live(remap, e) else {
                 continue;
             };
             let c = e.corner;
             w_live += 1;
-            self.mark[a as usize] = s;
-            self.mark[b as usize] = s;
+            mark[a as usize] = s;
+            mark[b as usize] = s;
             if a != u && b != u {
-                self.w_fan.push((c, a, b));
+                w_fan.push((c, a, b));
             } else {
                 shared += 1;
                 let (c1, c2) = Topology::others(c);
                 let to = ca[if a == u { c1 } else { c2 }];
                 let from = ca[c as usize];
-                match self.map.iter().find(|&&(f, _)| f == from) {
+                match map.iter().find(|&&(f, _)| f == from) {
                     Some(&(_, existing)) if existing != to => return None,
                     Some(_) => {}
-                    None if self.map.len() == MAX_COPIES => return None,
-                    None => self.map.push((from, to)),
+                    None if map.len() == MAX_COPIES => return None,
+                    None => map.push((from, to)),
                 }
             }
         }
@@ -584,7 +603,7 @@ impl Engine {
         // edge — else the surface would pinch into a non-manifold vertex. Non-manifold
         // edges (3+ triangles) count as border edges: merging along one only shortens
         // the curve where the sheets meet.
-        let border = self.flags[w as usize] & self.flags[u as usize] & BORDER != 0;
+        let border = flags[w as usize] & flags[u as usize] & BORDER != 0;
         if shared == 0 || (border && shared == 2) {
             return None;
         }
@@ -592,91 +611,84 @@ impl Engine {
         // The last triangles of a piece (when neither w nor u keeps one) stay: a
         // simplifier reduces a surface, it does not delete it.
         let mut u_keeps = shared < w_live;
-        for &e in self.fans.of(u) {
-            let Some((a, b)) = self.live_others(e) else {
+        for &e in fans.of(u) {
+            let Some((a, b)) = live(remap, e) else {
                 continue;
             };
             if a != w && b != w {
                 u_keeps = true;
             }
             for y in [a, b] {
-                if self.mark[y as usize] == s {
-                    self.mark[y as usize] = s + 1;
+                if mark[y as usize] == s {
+                    mark[y as usize] = s + 1;
                     common += 1;
                 }
             }
         }
-        if common != shared || !u_keeps {
-            return None;
-        }
+        (common == shared && u_keeps).then_some(shared)
+    }
 
-        let pw = self.position[w as usize];
-        let pu = self.position[u as usize];
-        let p = if self.optimal {
-            self.placement(w, u).0
-        } else {
-            pu
-        };
-        self.placed = p;
-        for i in 0..self.w_fan.len() {
-            let (c, a, b) = self.w_fan[i];
+    /// The geometric half of [`Engine::valid`], after [`Engine::keeps_link`] with the
+    /// same stamp: whether the faces around w (and around u, if the collapse moves it
+    /// to `p`) keep their orientation, their area and their charts.
+    fn keeps_faces(&mut self, w: u32, u: u32, p: Vec3, s: u32) -> bool {
+        let Engine {
+            fans,
+            vertex_remap: remap,
+            mark,
+            map,
+            w_fan,
+            topo,
+            position,
+            source_normal,
+            keep_seams,
+            ..
+        } = self;
+        let ca = &topo.corner_attribute[..];
+        let (pw, pu) = (position[w as usize], position[u as usize]);
+        for &(c, a, b) in w_fan.iter() {
             // Every copy of w must move with a copy of u, or its chart would tear —
             // unless tearing was allowed, and the copy takes the first shared one's.
-            let copy = self.topo.corner_attribute[c as usize];
-            if self.copy_target(copy).is_none() {
-                if self.keep_seams || self.map.len() == MAX_COPIES {
-                    return None;
+            let copy = ca[c as usize];
+            if !map.iter().any(|&(f, _)| f == copy) {
+                if *keep_seams || map.len() == MAX_COPIES {
+                    return false;
                 }
-                self.map.push((copy, self.map[0].1));
+                map.push((copy, map[0].1));
             }
             // w a b becomes u a b: refuse if that triangle exists (a tetrahedron
             // folding flat), which the vertex link alone does not see.
-            if self.mark[a as usize] == s + 1
-                && self.mark[b as usize] == s + 1
-                && self.has_triangle(u, a, b)
+            if mark[a as usize] == s + 1
+                && mark[b as usize] == s + 1
+                && fans.of(u).iter().any(|&e| {
+                    matches!(live(remap, e), Some((x, y)) if (x == a && y == b) || (x == b && y == a))
+                })
             {
-                return None;
+                return false;
             }
-            let (pa, pb) = (self.position[a as usize], self.position[b as usize]);
-            if flips(pw, p, pa, pb) || self.turns_away(c, p, pa, pb) {
-                return None;
+            let (pa, pb) = (position[a as usize], position[b as usize]);
+            if flips(pw, p, pa, pb) || turns_away(source_normal[(c / 3) as usize], p, pa, pb) {
+                return false;
             }
         }
         // A full collapse moves u too: its triangles off the edge must not flip either.
         if p != pu {
-            for i in 0..self.fans.of(u).len() {
-                let e = self.fans.of(u)[i];
-                let Some((a, b)) = self.live_others(e) else {
+            for &e in fans.of(u) {
+                let Some((a, b)) = live(remap, e) else {
                     continue;
                 };
                 if a == w || b == w {
                     continue;
                 }
-                let (pa, pb) = (self.position[a as usize], self.position[b as usize]);
-                if flips(pu, p, pa, pb) || self.turns_away(e.corner, p, pa, pb) {
-                    return None;
+                let (pa, pb) = (position[a as usize], position[b as usize]);
+                if flips(pu, p, pa, pb)
+                    || turns_away(source_normal[(e.corner / 3) as usize], p, pa, pb)
+                {
+                    return false;
                 }
             }
         }
-        Some(shared)
-    }
-
-    /// Whether the triangle of `corner`, about to become (p, pa, pb), would face away
-    /// from its own input triangle. [`flips`] compares each collapse with the step
-    /// before, so a face could turn by nearly its limit at every step and end up facing
-    /// backwards (the shared models had such faces after five collapses).
-    #[inline]
-    fn turns_away(&self, corner: u32, p: Vec3, pa: Vec3, pb: Vec3) -> bool {
-        (pa - p)
-            .cross(pb - p)
-            .dot(self.source_normal[(corner / 3) as usize])
-            < 0.0
-    }
-
-    fn has_triangle(&self, u: u32, a: u32, b: u32) -> bool {
-        self.fans.of(u).iter().any(|&e| {
-            matches!(self.live_others(e), Some((x, y)) if (x == a && y == b) || (x == b && y == a))
-        })
+        true
     }
 
     /// Collapses w onto u; [`Engine::valid`]`(w, u)` must have just returned `shared`.
@@ -1051,6 +1063,24 @@ impl Engine {
             stop,
         }
     }
+}
+
+/// Whether the triangle (p, pa, pb) faces away from `source`, its input triangle's
+/// normal. [`flips`] compares each collapse with the step before, so a face could turn
+/// by nearly its limit at every step and end up facing backwards (the shared models had
+/// such faces after five collapses).
+#[inline]
+fn turns_away(source: Vec3, p: Vec3, pa: Vec3, pb: Vec3) -> bool {
+    (pa - p).cross(pb - p).dot(source) < 0.0
+}
+
+/// The current other two vertices of a fan entry's triangle, through `remap`, or `None`
+/// when the triangle collapsed in this pass. Only for fans of unlocked vertices.
+#[inline]
+fn live(remap: &[u32], e: FanEntry) -> Option<(u32, u32)> {
+    let a = remap[e.next as usize];
+    let b = remap[e.prev as usize];
+    (a != b).then_some((a, b))
 }
 
 /// Whether moving corner w of triangle (w, a, b) to u turns its normal by more than
