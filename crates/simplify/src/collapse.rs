@@ -489,17 +489,6 @@ impl Engine {
         }
     }
 
-    /// Records that x's neighbour `removed` became `kept` (see [`Engine::stale`]).
-    #[inline]
-    fn neighbour_replaced(&mut self, x: u32, removed: u32, kept: u32) {
-        let s = &mut self.stale[x as usize];
-        *s = if self.cached[x as usize].to == removed || (*s != FRESH && *s != kept) {
-            STALE
-        } else {
-            kept
-        };
-    }
-
     /// Whether x–y is a boundary edge, given x's fan: a border vertex slides only along
     /// its boundary (meshoptimizer's rule), never inwards nor across to another boundary.
     #[inline]
@@ -713,38 +702,47 @@ impl Engine {
             }
         }
         self.live_triangles -= shared;
-        self.refused[u as usize] = false;
-        self.stale[u as usize] = STALE;
-        self.stale[w as usize] = STALE;
-        // What changed: u's quadric, the neighbourhoods of w's neighbours (w became u)
-        // and, if u moved, the candidates of u's neighbours. A neighbour of u alone that
-        // stays keeps its proposal: its quadric, its candidates and their positions are
-        // as they were (half the re-proposals of marking every neighbour). Every
-        // neighbour may have become free to collapse, so none stays refused.
-        for i in 0..self.w_fan.len() {
-            let (_, a, b) = self.w_fan[i];
+        self.mark_changed(w, u, u_moved);
+        self.vertex_remap[w as usize] = u;
+    }
+
+    /// Updates what the collapse of w onto u changed for other proposals: u's quadric,
+    /// the neighbourhoods of w's neighbours (w became u) and, if u moved, the candidates
+    /// of u's neighbours. A neighbour of u alone that stays keeps its proposal: its
+    /// quadric, its candidates and their positions are as they were (half the
+    /// re-proposals of marking every neighbour). Every neighbour may have become free to
+    /// collapse, so none stays refused. Before `vertex_remap` maps w to u.
+    fn mark_changed(&mut self, w: u32, u: u32, u_moved: bool) {
+        let Engine {
+            fans,
+            vertex_remap: remap,
+            w_fan,
+            refused,
+            stale,
+            cached,
+            ..
+        } = self;
+        refused[u as usize] = false;
+        stale[u as usize] = STALE;
+        stale[w as usize] = STALE;
+        for &(_, a, b) in w_fan.iter() {
             for y in [a, b] {
-                self.refused[y as usize] = false;
-                self.neighbour_replaced(y, w, u);
+                refused[y as usize] = false;
+                neighbour_replaced(stale, cached, y, w, u);
             }
         }
-        for i in 0..self.fans.of(u).len() {
-            let e = self.fans.of(u)[i];
-            let (a, b) = (
-                self.vertex_remap[e.next as usize],
-                self.vertex_remap[e.prev as usize],
-            );
+        for &e in fans.of(u) {
+            let (a, b) = (remap[e.next as usize], remap[e.prev as usize]);
             let on_edge = a == w || b == w;
             for y in [a, b] {
-                self.refused[y as usize] = false;
+                refused[y as usize] = false;
                 if u_moved {
-                    self.stale[y as usize] = STALE;
+                    stale[y as usize] = STALE;
                 } else if on_edge && y != w {
-                    self.neighbour_replaced(y, w, u);
+                    neighbour_replaced(stale, cached, y, w, u);
                 }
             }
         }
-        self.vertex_remap[w as usize] = u;
     }
 
     /// Logs what undoing the collapse of w onto u (about to happen) takes. A corner's
@@ -878,33 +876,39 @@ impl Engine {
     /// Applies the vertex and attribute remaps of the pass and drops the triangles that
     /// collapsed, keeping the rest in order.
     fn end_pass(&mut self) {
-        let topo = &mut self.topo;
+        let Engine {
+            topo,
+            vertex_remap: remap,
+            attribute_remap,
+            source_normal,
+            ..
+        } = self;
         let mut kept = 0;
-        for t in 0..topo.triangle_count() {
-            let corners = &topo.corner_vertex[3 * t..3 * t + 3];
+        for t in 0..topo.source_triangle.len() {
+            let (c, k) = (3 * t, 3 * kept);
             let v = [
-                self.vertex_remap[corners[0] as usize],
-                self.vertex_remap[corners[1] as usize],
-                self.vertex_remap[corners[2] as usize],
+                remap[topo.corner_vertex[c] as usize],
+                remap[topo.corner_vertex[c + 1] as usize],
+                remap[topo.corner_vertex[c + 2] as usize],
             ];
             if v[0] == v[1] || v[1] == v[2] || v[0] == v[2] {
                 continue;
             }
-            for (k, &vk) in v.iter().enumerate() {
-                topo.corner_vertex[3 * kept + k] = vk;
-                topo.corner_attribute[3 * kept + k] =
-                    self.attribute_remap[topo.corner_attribute[3 * t + k] as usize];
+            topo.corner_vertex[k..k + 3].copy_from_slice(&v);
+            for j in 0..3 {
+                topo.corner_attribute[k + j] =
+                    attribute_remap[topo.corner_attribute[c + j] as usize];
             }
             topo.source_triangle[kept] = topo.source_triangle[t];
             topo.material[kept] = topo.material[t];
-            self.source_normal[kept] = self.source_normal[t];
+            source_normal[kept] = source_normal[t];
             kept += 1;
         }
         topo.corner_vertex.truncate(3 * kept);
         topo.corner_attribute.truncate(3 * kept);
         topo.source_triangle.truncate(kept);
         topo.material.truncate(kept);
-        self.source_normal.truncate(kept);
+        source_normal.truncate(kept);
         debug_assert_eq!(kept, self.live_triangles);
         for &w in &self.collapsed {
             self.vertex_remap[w as usize] = w;
@@ -1063,6 +1067,18 @@ impl Engine {
             stop,
         }
     }
+}
+
+/// Records in `stale` that x's neighbour `removed` became `kept` (see
+/// [`Engine::stale`]).
+#[inline]
+fn neighbour_replaced(stale: &mut [u32], cached: &[Proposal], x: u32, removed: u32, kept: u32) {
+    let s = &mut stale[x as usize];
+    *s = if cached[x as usize].to == removed || (*s != FRESH && *s != kept) {
+        STALE
+    } else {
+        kept
+    };
 }
 
 /// Whether the triangle (p, pa, pb) faces away from `source`, its input triangle's
