@@ -23,7 +23,7 @@
 
 use meshwalk_geom::{DVec3, Vec3};
 
-use crate::weld::{Fans, Topology, NONE};
+use crate::weld::{FanEntry, Fans, Topology, NONE};
 
 /// The vertex lies on a boundary or non-manifold edge.
 pub(crate) const BORDER: u8 = 1;
@@ -52,25 +52,67 @@ pub(crate) fn face_normal(topology: &Topology, t: usize) -> DVec3 {
     (p(1) - p(0)).cross(p(2) - p(0))
 }
 
-/// Corners around one vertex that [`classify`] reads into its local buffers without
-/// growing them (a vertex with more grows them).
-const FAN_BUFFER: usize = 64;
+/// One vertex's fan as its next and previous corners, for counting the triangles on
+/// each of its edges. A fan of up to [`SMALL_FAN`] corners — nearly all of them — lives
+/// in fixed arrays padded with [`NONE`], whose fixed-length compares compile to a few
+/// vector instructions with no loop; a larger one in the heap buffers.
+struct FanCorners {
+    small: bool,
+    next8: [u32; SMALL_FAN],
+    prev8: [u32; SMALL_FAN],
+    next: Vec<u32>,
+    prev: Vec<u32>,
+}
 
-/// Width of the compares in [`count_equal`]: eight u32 lanes, one AVX2 register.
-const LANES: usize = 8;
+const SMALL_FAN: usize = 8;
 
-/// How many of `values` (a whole number of [`LANES`] long) equal `b`. In fixed-width
-/// chunks so that each compiles to a few vector instructions: most fans have six to eight
-/// corners, which a plain loop would run through one scalar compare at a time.
-#[inline]
-fn count_equal(values: &[u32], b: u32) -> usize {
-    values
-        .chunks_exact(LANES)
-        .map(|chunk| {
-            let lanes: &[u32; LANES] = chunk.try_into().expect("chunks are LANES long");
-            lanes.iter().map(|&v| usize::from(v == b)).sum::<usize>()
-        })
-        .sum()
+impl FanCorners {
+    fn load(&mut self, fan: &[FanEntry]) {
+        self.small = fan.len() <= SMALL_FAN;
+        if self.small {
+            self.next8 = [NONE; SMALL_FAN];
+            self.prev8 = [NONE; SMALL_FAN];
+            for (k, e) in fan.iter().enumerate() {
+                self.next8[k] = e.next;
+                self.prev8[k] = e.prev;
+            }
+        } else {
+            self.next.clear();
+            self.prev.clear();
+            self.next.extend(fan.iter().map(|e| e.next));
+            self.prev.extend(fan.iter().map(|e| e.prev));
+        }
+    }
+
+    /// How many corners have `b` as their previous corner, and how many as their next.
+    #[inline]
+    fn count(&self, b: u32) -> (u32, u32) {
+        #[inline]
+        fn equal(values: &[u32], b: u32) -> u32 {
+            values.iter().map(|&v| u32::from(v == b)).sum()
+        }
+        if self.small {
+            (equal(&self.prev8, b), equal(&self.next8, b))
+        } else {
+            (equal(&self.prev, b), equal(&self.next, b))
+        }
+    }
+
+    fn prev(&self, k: usize) -> u32 {
+        if self.small {
+            self.prev8[k]
+        } else {
+            self.prev[k]
+        }
+    }
+
+    fn next(&self, k: usize) -> u32 {
+        if self.small {
+            self.next8[k]
+        } else {
+            self.next[k]
+        }
+    }
 }
 
 /// Classifies every edge of `topology` (whose `fans` must be current); `unit_normals`
@@ -91,43 +133,38 @@ pub(crate) fn classify(
     let mut open = vec![0u8; topology.position.len()];
     let mut constrained = Vec::new();
     let ca = &topology.corner_attribute;
-    let mut next_of: Vec<u32> = Vec::with_capacity(FAN_BUFFER);
-    let mut prev_of: Vec<u32> = Vec::with_capacity(FAN_BUFFER);
+    let mut corners = FanCorners {
+        small: true,
+        next8: [NONE; SMALL_FAN],
+        prev8: [NONE; SMALL_FAN],
+        next: Vec::new(),
+        prev: Vec::new(),
+    };
     for a in 0..topology.position.len() as u32 {
         let fan = fans.of(a);
-        next_of.clear();
-        prev_of.clear();
-        next_of.extend(fan.iter().map(|e| e.next));
-        prev_of.extend(fan.iter().map(|e| e.prev));
-        // Padded to whole lanes (with a value no vertex has) for `count_equal`.
-        let padded = fan.len().next_multiple_of(LANES);
-        next_of.resize(padded, NONE);
-        prev_of.resize(padded, NONE);
+        corners.load(fan);
         for (i, e) in fan.iter().enumerate() {
-            let c = e.corner;
-            let t = (c / 3) as usize;
-            let (c_b, _) = Topology::others(c);
-            let b = next_of[i];
+            let b = e.next;
             // Other triangles on a–b: those whose previous corner is b run b → a, as
             // consistent winding has it; those whose next corner is b (other than this
-            // one) run a → b again. Counted first (two compare-and-add sweeps the
-            // compiler vectorises); the one other triangle is looked up only when it is
-            // alone.
-            let twins = count_equal(&prev_of, b);
-            let repeats = count_equal(&next_of, b) - 1;
+            // one) run a → b again. Counted first; the one other triangle is looked up
+            // only when it is alone.
+            let (twins, nexts) = corners.count(b);
+            let repeats = nexts - 1;
             let count = twins + repeats;
             let consistent = twins == 1 && repeats == 0;
             if consistent && a > b {
                 continue;
             }
+            let c = e.corner;
+            let t = (c / 3) as usize;
+            let (c_b, _) = Topology::others(c);
             let other = match (twins, repeats) {
-                (1, 0) => prev_of.iter().position(|&p| p == b).map(|j| fan[j].corner),
-                (0, 1) => (0..fan.len())
-                    .find(|&j| j != i && next_of[j] == b)
-                    .map(|j| fan[j].corner),
+                (1, 0) => (0..fan.len()).find(|&j| corners.prev(j) == b),
+                (0, 1) => (0..fan.len()).find(|&j| j != i && corners.next(j) == b),
                 _ => None,
             }
-            .unwrap_or(NONE);
+            .map_or(NONE, |j| fan[j].corner);
             let (border, feature, constraint) = match count {
                 0 => (true, true, true),
                 1 => {
