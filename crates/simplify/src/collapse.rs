@@ -148,10 +148,6 @@ pub(crate) struct Engine {
     flags: Vec<u8>,
     /// Welded vertex → the vertex it collapsed onto in this pass (itself if none).
     vertex_remap: Vec<u32>,
-    /// Input vertex (attribute copy) → the copy it became in this pass.
-    attribute_remap: Vec<u32>,
-    /// Entries of `attribute_remap` changed in this pass.
-    attribute_changed: Vec<u32>,
     /// Vertices collapsed in this pass.
     collapsed: Vec<u32>,
     locked: Vec<bool>,
@@ -187,6 +183,8 @@ pub(crate) struct Engine {
     optimal: bool,
     /// Where the collapse that the last successful [`Engine::valid`] checked puts u.
     placed: Vec3,
+    /// Scratch for [`Engine::valid`]: the triangles on the edge.
+    edge_triangles: Vec<u32>,
     /// Scratch for [`Engine::valid`]: w's live triangles off the edge, as (corner, the
     /// other two current vertices).
     w_fan: Vec<(u32, u32, u32)>,
@@ -254,8 +252,6 @@ impl Engine {
             source_normal: unit_normals,
             flags: classified.flags,
             vertex_remap: (0..n as u32).collect(),
-            attribute_remap: (0..topo.attribute_count as u32).collect(),
-            attribute_changed: Vec::new(),
             collapsed: Vec::new(),
             locked: vec![false; n],
             refused: vec![false; n],
@@ -276,6 +272,7 @@ impl Engine {
             optimal: settings.optimal,
             placed: Vec3::ZERO,
             w_fan: Vec::with_capacity(32),
+            edge_triangles: Vec::with_capacity(4),
             record: settings.record,
             log: Vec::new(),
             topo,
@@ -553,6 +550,7 @@ impl Engine {
             mark,
             map,
             w_fan,
+            edge_triangles,
             topo,
             flags,
             ..
@@ -560,6 +558,7 @@ impl Engine {
         let ca = &topo.corner_attribute[..];
         map.clear();
         w_fan.clear();
+        edge_triangles.clear();
         // The triangles on the edge w–u; each pairs one copy of w with one of u. The
         // others are kept (remapped) for the tests below.
         let (mut shared, mut w_live) = (0, 0);
@@ -575,6 +574,7 @@ impl Engine {
                 w_fan.push((c, a, b));
             } else {
                 shared += 1;
+                edge_triangles.push(c / 3);
                 let (c1, c2) = Topology::others(c);
                 let to = ca[if a == u { c1 } else { c2 }];
                 let from = ca[c as usize];
@@ -695,15 +695,36 @@ impl Engine {
         self.collapsed.push(w);
         self.locked[w as usize] = true;
         self.locked[u as usize] = true;
-        for &(from, to) in &self.map {
-            if from != to {
-                self.attribute_remap[from as usize] = to;
-                self.attribute_changed.push(from);
-            }
-        }
+        self.rewrite_corners(u);
         self.live_triangles -= shared;
         self.mark_changed(w, u, u_moved);
         self.vertex_remap[w as usize] = u;
+    }
+
+    /// Applies the collapse onto u (just checked by [`Engine::valid`]) to the triangles:
+    /// the ones on the edge die (first corner [`NONE`]), w's corners in the others
+    /// become u's, with the attribute copy `map` gives. Only w's corners hold w or its
+    /// copies, so this is the whole change; the fans, copied at the pass start, keep
+    /// reading the pass-start corners through `vertex_remap`.
+    fn rewrite_corners(&mut self, u: u32) {
+        let Engine {
+            topo,
+            map,
+            w_fan,
+            edge_triangles,
+            ..
+        } = self;
+        for &t in edge_triangles.iter() {
+            topo.corner_vertex[3 * t as usize] = NONE;
+        }
+        for &(c, _, _) in w_fan.iter() {
+            let c = c as usize;
+            topo.corner_vertex[c] = u;
+            let copy = topo.corner_attribute[c];
+            if let Some(&(_, to)) = map.iter().find(|&&(from, _)| from == copy) {
+                topo.corner_attribute[c] = to;
+            }
+        }
     }
 
     /// Updates what the collapse of w onto u changed for other proposals: u's quadric,
@@ -745,9 +766,8 @@ impl Engine {
         }
     }
 
-    /// Logs what undoing the collapse of w onto u (about to happen) takes. A corner's
-    /// current input vertex is its pass-start one through `attribute_remap`: one step,
-    /// since a vertex that moved in this pass is never a target in it.
+    /// Logs what undoing the collapse of w onto u (about to happen) takes, from the
+    /// corners as they are now.
     fn log_collapse(&mut self, w: u32, u: u32) {
         let mut undo = Undo {
             restored: Vec::new(),
@@ -758,8 +778,8 @@ impl Engine {
                 continue;
             };
             let t = (e.corner / 3) as usize;
-            let corners = [0, 1, 2]
-                .map(|k| self.attribute_remap[self.topo.corner_attribute[3 * t + k] as usize]);
+            let ca = &self.topo.corner_attribute;
+            let corners = [ca[3 * t], ca[3 * t + 1], ca[3 * t + 2]];
             let source = self.topo.source_triangle[t];
             if a == u || b == u {
                 undo.restored.push((source, corners));
@@ -873,32 +893,30 @@ impl Engine {
         }
     }
 
-    /// Applies the vertex and attribute remaps of the pass and drops the triangles that
-    /// collapsed, keeping the rest in order.
+    /// Ends a pass: the pass-start fans go, so the vertex remap and the locks do too.
     fn end_pass(&mut self) {
+        for &w in &self.collapsed {
+            self.vertex_remap[w as usize] = w;
+        }
+        self.collapsed.clear();
+        self.locked.fill(false);
+    }
+
+    /// Drops the dead triangles, keeping the rest in order.
+    fn compact(&mut self) {
         let Engine {
             topo,
-            vertex_remap: remap,
-            attribute_remap,
             source_normal,
             ..
         } = self;
         let mut kept = 0;
         for t in 0..topo.source_triangle.len() {
             let (c, k) = (3 * t, 3 * kept);
-            let v = [
-                remap[topo.corner_vertex[c] as usize],
-                remap[topo.corner_vertex[c + 1] as usize],
-                remap[topo.corner_vertex[c + 2] as usize],
-            ];
-            if v[0] == v[1] || v[1] == v[2] || v[0] == v[2] {
+            if topo.corner_vertex[c] == NONE {
                 continue;
             }
-            topo.corner_vertex[k..k + 3].copy_from_slice(&v);
-            for j in 0..3 {
-                topo.corner_attribute[k + j] =
-                    attribute_remap[topo.corner_attribute[c + j] as usize];
-            }
+            topo.corner_vertex.copy_within(c..c + 3, k);
+            topo.corner_attribute.copy_within(c..c + 3, k);
             topo.source_triangle[kept] = topo.source_triangle[t];
             topo.material[kept] = topo.material[t];
             source_normal[kept] = source_normal[t];
@@ -910,15 +928,6 @@ impl Engine {
         topo.material.truncate(kept);
         source_normal.truncate(kept);
         debug_assert_eq!(kept, self.live_triangles);
-        for &w in &self.collapsed {
-            self.vertex_remap[w as usize] = w;
-        }
-        self.collapsed.clear();
-        for &a in &self.attribute_changed {
-            self.attribute_remap[a as usize] = a;
-        }
-        self.attribute_changed.clear();
-        self.locked.fill(false);
     }
 
     /// Collapses until the target is met, the error bound is hit or nothing may collapse.
@@ -1051,6 +1060,7 @@ impl Engine {
                 };
             }
         };
+        self.compact();
         Outcome {
             moved: if self.optimal {
                 self.position

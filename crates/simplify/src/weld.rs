@@ -34,8 +34,6 @@ pub(crate) struct Topology {
     pub(crate) source_triangle: Vec<u32>,
     /// Material of each working triangle.
     pub(crate) material: Vec<u32>,
-    /// Number of input vertices (the range of `corner_attribute`).
-    pub(crate) attribute_count: usize,
     /// The normalisation: input position = `centre` + position × `diagonal`.
     pub(crate) centre: DVec3,
     pub(crate) diagonal: f64,
@@ -167,7 +165,6 @@ impl Topology {
             corner_attribute,
             source_triangle,
             material,
-            attribute_count: n,
             centre,
             diagonal: 1.0 / scale,
         }
@@ -210,14 +207,23 @@ pub(crate) struct Fans {
 }
 
 impl Fans {
-    /// Rebuilds the fans of `vertex_count` vertices from `corner_vertex`.
+    /// Rebuilds the fans of `vertex_count` vertices from `corner_vertex`, leaving out the
+    /// triangles whose first corner is [`NONE`] (the collapse engine's dead ones).
     pub(crate) fn rebuild(&mut self, corner_vertex: &[u32], vertex_count: usize) {
         // offset[v + 1] counts v's corners, then becomes the start of v's fan, then (as
         // the fill advances it) its end — which is the start of v + 1's.
         self.offset.clear();
         self.offset.resize(vertex_count + 1, 0);
-        for &v in corner_vertex {
-            self.offset[v as usize + 1] += 1;
+        let live = || {
+            corner_vertex
+                .chunks_exact(3)
+                .enumerate()
+                .filter(|(_, tri)| tri[0] != NONE)
+        };
+        for (_, tri) in live() {
+            for &v in tri {
+                self.offset[v as usize + 1] += 1;
+            }
         }
         let mut start = 0;
         for slot in &mut self.offset[1..] {
@@ -226,12 +232,11 @@ impl Fans {
             start += count;
         }
         // Every entry is written below, so the old ones need no clearing.
-        self.entry.resize(
-            corner_vertex.len().max(self.entry.len()),
-            FanEntry::default(),
-        );
-        self.entry.truncate(corner_vertex.len());
-        for (t, tri) in corner_vertex.chunks_exact(3).enumerate() {
+        let corners = start as usize;
+        self.entry
+            .resize(corners.max(self.entry.len()), FanEntry::default());
+        self.entry.truncate(corners);
+        for (t, tri) in live() {
             let corner = 3 * t as u32;
             for (k, next, prev) in [
                 (0, tri[1], tri[2]),
