@@ -34,7 +34,7 @@ use std::collections::BinaryHeap;
 use meshwalk_geom::{DVec3, Vec3};
 
 use crate::classify::{classify, face_normal, BORDER, FEATURE, LOCKED};
-use crate::quadric::Quadric;
+use crate::quadric::{Quadric, LANES};
 use crate::weld::{FanEntry, Fans, Topology, NONE};
 use crate::Stop;
 
@@ -410,7 +410,24 @@ impl Engine {
             }
         };
         let fan = self.fans.of(x);
-        if flags & BORDER == 0 {
+        if flags & BORDER == 0 && !self.optimal && fan.len() <= LANES {
+            // Most fans: all candidates evaluated at once, then picked in fan order as
+            // `consider` would.
+            let (mut dx, mut dy, mut dz) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+            for (k, e) in fan.iter().enumerate() {
+                let d = self.position[e.next as usize] - ox;
+                (dx[k], dy[k], dz[k]) = (d.x, d.y, d.z);
+            }
+            let sums = q.eval_lanes(&dx, &dy, &dz);
+            for (e, &sum) in fan.iter().zip(&sums) {
+                if sum <= best_sum {
+                    let length = px.distance_squared(self.position[e.next as usize]);
+                    if sum < best_sum || length < best_length {
+                        (best, best_sum, best_length) = (e.next, sum, length);
+                    }
+                }
+            }
+        } else if flags & BORDER == 0 {
             for e in fan {
                 consider(e.next);
             }

@@ -25,6 +25,9 @@ use std::cmp::Ordering;
 
 use meshwalk_geom::{DVec3, Vec3};
 
+/// Points [`Quadric::eval_lanes`] evaluates at once: eight f32 lanes, two SSE registers.
+pub(crate) const LANES: usize = 8;
+
 /// The symmetric 4×4 matrix Σ wᵢ pᵢ pᵢᵀ in its 10 distinct coefficients, plus Σ wᵢ, in
 /// the frame of one vertex (see the module notes).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -113,10 +116,27 @@ impl Quadric {
     #[inline]
     fn raw(&self, v: Vec3) -> f32 {
         let [x, y, z] = v.to_array();
+        self.raw_at(x, y, z)
+    }
+
+    #[inline]
+    fn raw_at(&self, x: f32, y: f32, z: f32) -> f32 {
         x * (self.a00 * x + 2.0 * (self.a01 * y + self.a02 * z + self.b0))
             + y * (self.a11 * y + 2.0 * (self.a12 * z + self.b1))
             + z * (self.a22 * z + 2.0 * self.b2)
             + self.c
+    }
+
+    /// [`Quadric::eval`] at [`LANES`] points given as coordinate lanes: the same
+    /// arithmetic lane by lane (so the same results), in a fixed-length loop the
+    /// compiler turns into vector instructions.
+    #[inline]
+    pub(crate) fn eval_lanes(&self, x: &[f32; LANES], y: &[f32; LANES], z: &[f32; LANES]) -> [f32; LANES] {
+        let mut out = [0.0; LANES];
+        for k in 0..LANES {
+            out[k] = self.raw_at(x[k], y[k], z[k]).max(0.0);
+        }
+        out
     }
 
     /// vᵀ Q v (v in this quadric's frame): the weighted sum of squared distances from `v`
