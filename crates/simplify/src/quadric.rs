@@ -131,7 +131,12 @@ impl Quadric {
     /// arithmetic lane by lane (so the same results), in a fixed-length loop the
     /// compiler turns into vector instructions.
     #[inline]
-    pub(crate) fn eval_lanes(&self, x: &[f32; LANES], y: &[f32; LANES], z: &[f32; LANES]) -> [f32; LANES] {
+    pub(crate) fn eval_lanes(
+        &self,
+        x: &[f32; LANES],
+        y: &[f32; LANES],
+        z: &[f32; LANES],
+    ) -> [f32; LANES] {
         let mut out = [0.0; LANES];
         for k in 0..LANES {
             out[k] = self.raw_at(x[k], y[k], z[k]).max(0.0);
