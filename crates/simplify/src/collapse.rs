@@ -3,24 +3,26 @@
 //!
 //! A pass:
 //! 1. rebuilds the vertex fans (flat arrays, [`Fans`]) from the live triangles;
-//! 2. lets every vertex x propose its cheapest collapse x → y over its neighbours,
-//!    costed as the error of moving x to y: Q_x(p_y) / w_x, x's accumulated quadric at
-//!    y's position over its weight (one quadric evaluation per directed edge). The
-//!    target's own error Q_y(p_y) is not a cost of this collapse — it was paid when
-//!    y's earlier collapses were ranked — and counting it again made every collapse
-//!    onto a vertex that had already absorbed others look dear (meshoptimizer ranks the
-//!    same way). A border vertex may only slide along its boundary; a vertex where
-//!    boundaries meet or end does not move at all (see `classify`);
+//! 2. lets every vertex x whose neighbourhood changed propose its cheapest collapse
+//!    x → y over its neighbours (the others keep their proposal), costed as the error
+//!    of moving x to y: Q_x(p_y) / w_x, x's accumulated quadric at y's position over
+//!    its weight (one quadric evaluation per directed edge). The target's own error
+//!    Q_y(p_y) is not a cost of this collapse — it was paid when y's earlier collapses
+//!    were ranked — and counting it again made every collapse onto a vertex that had
+//!    already absorbed others look dear (meshoptimizer ranks the same way). A border
+//!    vertex may only slide along its boundary; a vertex where boundaries meet or end
+//!    does not move at all (see `classify`);
 //! 3. sorts the proposals by cost (radix sort on the f32 bits: exact order up to f32,
 //!    ties in vertex order — deterministic);
 //! 4. applies them cheapest first. A collapse *locks* both its endpoints for the rest of
 //!    the pass, so each vertex moves or receives at most once, and the cost of every
 //!    proposal whose endpoints are both unlocked is still exact. Validity (link
-//!    condition, flips, seams) is tested only for the proposal about to be applied;
+//!    condition, flips, orientation against the input, seams) is tested only for the
+//!    proposal about to be applied. A collapse rewrites w's corners to u's at once and
+//!    marks the triangles on the edge dead;
 //! 5. stops at the triangle target, the error bound, or when proposals get dearer than
-//!    1.5× the cost at which the pass would have met its goal (so that a pass does not
-//!    run far ahead of the greedy order);
-//! 6. remaps the corners and drops the triangles that collapsed.
+//!    the cost at which the pass would have met its goal (so that a pass does not run
+//!    far ahead of the greedy order).
 //!
 //! Within a pass the fans are those of the pass start; the current mesh is those fans
 //! read through `vertex_remap` (w → u for each collapse done), skipping triangles that
