@@ -1,8 +1,10 @@
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use anyhow::bail;
 use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use meshwalk_mesh::Scene;
 use meshwalk_simplify::{
     simplify, Placement, SimplifyOptions, Target, DEFAULT_CREASE_ANGLE_DEG, DEFAULT_FEATURE_WEIGHT,
@@ -44,6 +46,12 @@ pub struct SimplifyArgs {
     /// Edges whose faces meet at more than this dihedral angle (degrees) are creases.
     #[arg(long, default_value_t = DEFAULT_CREASE_ANGLE_DEG)]
     pub crease_angle: f32,
+    /// Let collapses tear UV and normal seams: where a model's faces share positions but
+    /// not UVs or normals everywhere (flat-shaded or per-face UV exports), kept seams
+    /// leave nothing to collapse. The surface stays closed; the texture layout and the
+    /// shading may not.
+    #[arg(long)]
+    pub tear_seams: bool,
     /// Replace existing outputs.
     #[arg(long)]
     pub force: bool,
@@ -116,8 +124,8 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
     let scene_diagonal = scene.aabb().diagonal();
     let total = scene.triangle_count().max(1);
     let mut result = scene.clone();
-    let mut last_report = Instant::now();
-    for (i, object) in result.objects.iter_mut().enumerate() {
+    let bar = progress_bar(scene.triangle_count());
+    for object in result.objects.iter_mut() {
         let object_target = match target {
             Target::Triangles(n) => Target::Triangles(n * object.mesh.triangle_count() / total),
             Target::MaxError(e) => {
@@ -138,8 +146,10 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
                 PlacementArg::Endpoint => Placement::Endpoint,
                 PlacementArg::Optimal => Placement::Optimal,
             },
-            ..SimplifyOptions::default()
+            keep_seams: !args.tear_seams,
         };
+        bar.set_message(object.name.clone());
+        let input_triangles = object.mesh.triangle_count() as u64;
         let simplified = simplify(&object.mesh, &options)
             .map_err(|e| anyhow::anyhow!("object `{}`: {e}", object.name))?;
         if scene_diagonal > 0.0 {
@@ -150,24 +160,45 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
             short_of_target.push(object.name.clone());
         }
         object.mesh = simplified.mesh;
-        if last_report.elapsed().as_secs_f32() > 1.0 {
-            eprintln!("  {} of {} objects", i + 1, scene.objects.len());
-            last_report = Instant::now();
-        }
+        bar.inc(input_triangles);
     }
+    bar.finish_and_clear();
     eprintln!(
         "simplified in {:.1} ms; error {:.5} of the bounding-box diagonal",
         started.elapsed().as_secs_f64() * 1e3,
         worst_error
     );
     if let Some(first) = short_of_target.first() {
+        let hint = if args.tear_seams {
+            ""
+        } else {
+            " (--tear-seams lets them go on where UV or normal seams hold them)"
+        };
         eprintln!(
             "note: {} objects (e.g. `{first}`) stopped short of the target: further collapses \
-             would flip faces, tear seams or break the surface",
+             would flip faces, tear seams or break the surface{hint}",
             short_of_target.len()
         );
     }
     Ok(result)
+}
+
+/// A bar over the input's triangles, drawn only on a terminal and only once the work
+/// has taken long enough to be worth watching.
+fn progress_bar(triangles: usize) -> ProgressBar {
+    let target = if std::io::stderr().is_terminal() {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    };
+    let bar = ProgressBar::with_draw_target(Some(triangles as u64), target);
+    bar.set_style(
+        ProgressStyle::with_template("simplify [{bar:30}] {percent:>3}% {elapsed} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.enable_steady_tick(Duration::from_millis(200));
+    bar
 }
 
 fn report(

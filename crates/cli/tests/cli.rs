@@ -269,6 +269,32 @@ fn simplify_writes_one_file_per_level() {
     assert_eq!(counts, [2928, 1464, 586]);
 }
 
+/// The tree's faces share positions but hardly ever normals: with seams kept nothing
+/// collapses, and the note says how to go on; `--tear-seams` reaches the target.
+#[test]
+fn simplify_tears_seams_only_when_asked() {
+    let Some(tree) = shared("models/tree.obj") else {
+        return;
+    };
+    let dir = TempDir::new("seams");
+    let kept = dir.join("kept.glb");
+    let output = meshwalk(&["simplify", &tree, &kept, "--ratio", "0.25"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let message = stderr(&output);
+    assert!(message.contains("stopped short of the target"), "{message}");
+    assert!(message.contains("--tear-seams"), "{message}");
+    assert_eq!(triangles_in(&kept), 760);
+    let torn = dir.join("torn.glb");
+    let output = meshwalk(&["simplify", &tree, &torn, "--ratio", "0.25", "--tear-seams"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(
+        !stderr(&output).contains("stopped short"),
+        "{}",
+        stderr(&output)
+    );
+    assert_eq!(triangles_in(&torn), 190);
+}
+
 #[test]
 fn simplify_rejects_rising_levels() {
     let output = meshwalk(&["simplify", CAMPUS, "x.glb", "--lods", "0.5,0.6"]);
