@@ -35,5 +35,5 @@ pub use segment::Segment;
 pub use segment_triangle::{
     intersect_ray_triangle, intersect_segment_triangle, moller_trumbore, TriangleHit,
 };
-pub use triangle::Triangle;
+pub use triangle::{closest_point_on_triangle, Triangle};
 pub use triangle_box::{triangle_aabb_projections_overlap, triangle_intersects_aabb};

@@ -1,4 +1,4 @@
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 use crate::Aabb;
 
@@ -115,9 +115,100 @@ impl Triangle {
     }
 }
 
+/// The point of triangle `abc` closest to `p`, in f64: [`Triangle::closest_point`]'s
+/// regions, for measurements (surface distances between meshes) whose f32 rounding
+/// would be of the order of what they measure. A degenerate triangle gives the closest
+/// point of its three edges.
+#[must_use]
+pub fn closest_point_on_triangle(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> DVec3 {
+    let ab = b - a;
+    let ac = c - a;
+    let ap = p - a;
+    let d1 = ab.dot(ap);
+    let d2 = ac.dot(ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = p - b;
+    let d3 = ab.dot(bp);
+    let d4 = ac.dot(bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return a + ab * (d1 / (d1 - d3));
+    }
+    let cp = p - c;
+    let d5 = ab.dot(cp);
+    let d6 = ac.dot(cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return a + ac * (d2 / (d2 - d6));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    }
+    let denom = va + vb + vc;
+    if denom.abs() <= f64::MIN_POSITIVE || !denom.is_finite() {
+        let on_segment = |a: DVec3, b: DVec3| {
+            let ab = b - a;
+            let l = ab.length_squared();
+            let t = if l > 0.0 {
+                ((p - a).dot(ab) / l).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            a + ab * t
+        };
+        return [on_segment(a, b), on_segment(b, c), on_segment(c, a)]
+            .into_iter()
+            .min_by(|x, y| x.distance_squared(p).total_cmp(&y.distance_squared(p)))
+            .unwrap_or(a);
+    }
+    let v = vb / denom;
+    let w = vc / denom;
+    a + ab * v + ac * w
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// In f64: the closest point in each region of a triangle (inside, beyond an edge,
+    /// beyond a corner), the f32 method's answer to the same points, and a degenerate
+    /// triangle measured to its edges.
+    #[test]
+    fn closest_point_on_triangle_in_every_region() {
+        let (a, b, c) = (DVec3::ZERO, DVec3::X, DVec3::Y);
+        let cases = [
+            (DVec3::new(0.25, 0.25, 2.0), DVec3::new(0.25, 0.25, 0.0)),
+            (DVec3::new(0.5, -1.0, 1.0), DVec3::new(0.5, 0.0, 0.0)),
+            (DVec3::new(1.0, 1.0, 0.0), DVec3::new(0.5, 0.5, 0.0)),
+            (DVec3::new(-1.0, -1.0, 3.0), a),
+            (DVec3::new(2.0, -0.5, 0.0), b),
+            (DVec3::new(-0.1, 3.0, -1.0), c),
+        ];
+        let single = Triangle::new(a.as_vec3(), b.as_vec3(), c.as_vec3());
+        for (p, expected) in cases {
+            let got = closest_point_on_triangle(a, b, c, p);
+            assert!(got.distance(expected) < 1e-15, "{p} → {got}");
+            assert!(
+                single
+                    .closest_point(p.as_vec3())
+                    .distance(expected.as_vec3())
+                    < 1e-6
+            );
+        }
+        // All three corners on a line: the closest point of the segment.
+        let flat =
+            closest_point_on_triangle(a, DVec3::X * 2.0, DVec3::X, DVec3::new(1.5, 1.0, 0.0));
+        assert!(flat.distance(DVec3::new(1.5, 0.0, 0.0)) < 1e-15, "{flat}");
+    }
 
     //  c (0,1)
     //  | \

@@ -5,7 +5,7 @@
 //! Layout: `nodes[0]` is the root; an inner node's children are `first` and `first + 1`;
 //! a leaf holds `triangles[first..first + count]` (indices into the mesh's triangles).
 
-use meshwalk_geom::DVec3;
+use meshwalk_geom::{closest_point_on_triangle, DVec3};
 
 /// Triangles per leaf at most: a few exact distance tests cost less than a deeper tree.
 const LEAF_SIZE: usize = 4;
@@ -142,66 +142,11 @@ fn box_distance_squared(node: &Node, p: DVec3) -> f64 {
     d.length_squared()
 }
 
-/// Exact squared distance from `p` to triangle `abc` (Ericson, *Real-Time Collision
-/// Detection* §5.1.5: the Voronoi region of `p` decides the closest feature). A
-/// degenerate triangle falls through to its edges and vertices.
+/// Exact squared distance from `p` to triangle `abc` (a degenerate triangle measures
+/// to its edges).
+#[inline]
 pub(crate) fn point_triangle_distance_squared(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
-    let ab = b - a;
-    let ac = c - a;
-    let ap = p - a;
-    let d1 = ab.dot(ap);
-    let d2 = ac.dot(ap);
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return ap.length_squared();
-    }
-    let bp = p - b;
-    let d3 = ab.dot(bp);
-    let d4 = ac.dot(bp);
-    if d3 >= 0.0 && d4 <= d3 {
-        return bp.length_squared();
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        let v = d1 / (d1 - d3);
-        return (p - (a + ab * v)).length_squared();
-    }
-    let cp = p - c;
-    let d5 = ab.dot(cp);
-    let d6 = ac.dot(cp);
-    if d6 >= 0.0 && d5 <= d6 {
-        return cp.length_squared();
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        let w = d2 / (d2 - d6);
-        return (p - (a + ac * w)).length_squared();
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return (p - (b + (c - b) * w)).length_squared();
-    }
-    let denom = va + vb + vc;
-    if denom.abs() <= f64::MIN_POSITIVE || !denom.is_finite() {
-        // Degenerate: the nearest of the three edges.
-        return segment_distance_squared(p, a, b)
-            .min(segment_distance_squared(p, b, c))
-            .min(segment_distance_squared(p, c, a));
-    }
-    let v = vb / denom;
-    let w = vc / denom;
-    (p - (a + ab * v + ac * w)).length_squared()
-}
-
-fn segment_distance_squared(p: DVec3, a: DVec3, b: DVec3) -> f64 {
-    let ab = b - a;
-    let l = ab.length_squared();
-    let t = if l > 0.0 {
-        ((p - a).dot(ab) / l).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p - (a + ab * t)).length_squared()
+    p.distance_squared(closest_point_on_triangle(a, b, c, p))
 }
 
 #[cfg(test)]

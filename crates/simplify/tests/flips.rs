@@ -16,7 +16,7 @@
 mod common;
 
 use common::models::{all_seams, load, MODELS};
-use common::nearest::{closest_point, distance, Nearest};
+use common::nearest::{distance, Nearest};
 use meshwalk_geom::DVec3;
 use meshwalk_mesh::IndexedMesh;
 use meshwalk_simplify::{simplify, Placement, SimplifyOptions, Target};
@@ -293,26 +293,4 @@ fn the_nearest_face_index_agrees_with_brute_force() {
     assert!(found.iter().all(|&(_, d)| (d - 3f64.sqrt()).abs() < 1e-12));
     index.nearest(DVec3::splat(0.5), tolerance, &mut found);
     assert_eq!(found.len(), 12, "{found:?}");
-}
-
-/// The closest point in each region of a triangle: inside, beyond an edge, beyond a
-/// corner.
-#[test]
-fn closest_points_on_a_triangle() {
-    let (a, b, c) = (DVec3::ZERO, DVec3::X, DVec3::Y);
-    let cases = [
-        (DVec3::new(0.25, 0.25, 2.0), DVec3::new(0.25, 0.25, 0.0)),
-        (DVec3::new(0.5, -1.0, 1.0), DVec3::new(0.5, 0.0, 0.0)),
-        (DVec3::new(1.0, 1.0, 0.0), DVec3::new(0.5, 0.5, 0.0)),
-        (DVec3::new(-1.0, -1.0, 3.0), a),
-        (DVec3::new(2.0, -0.5, 0.0), b),
-        (DVec3::new(-0.1, 3.0, -1.0), c),
-    ];
-    for (p, expected) in cases {
-        assert!(
-            closest_point(a, b, c, p).distance(expected) < 1e-15,
-            "{p} → {}",
-            closest_point(a, b, c, p)
-        );
-    }
 }

@@ -5,7 +5,7 @@
 //! The simplifier's own BVH is private, and meshwalk-spatial answers rays and segments,
 //! not closest points; so the tests carry this one.
 
-use meshwalk_geom::DVec3;
+use meshwalk_geom::{closest_point_on_triangle, DVec3};
 use meshwalk_mesh::IndexedMesh;
 
 /// Triangles per leaf: few enough that a query tests a handful of triangles, enough
@@ -165,45 +165,5 @@ fn box_distance_squared(node: &Node, p: DVec3) -> f64 {
 
 /// Distance from `p` to the triangle `[a, b, c]`.
 pub fn distance(&[a, b, c]: &[DVec3; 3], p: DVec3) -> f64 {
-    closest_point(a, b, c, p).distance(p)
-}
-
-/// The point of triangle `abc` closest to `p` (Ericson, *Real-Time Collision Detection*
-/// §5.1.5, as `meshwalk_geom::Triangle::closest_point` but in f64): corner regions, then
-/// edges, then the face. `abc` must have a non-zero area.
-pub fn closest_point(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> DVec3 {
-    let ab = b - a;
-    let ac = c - a;
-    let ap = p - a;
-    let d1 = ab.dot(ap);
-    let d2 = ac.dot(ap);
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return a;
-    }
-    let bp = p - b;
-    let d3 = ab.dot(bp);
-    let d4 = ac.dot(bp);
-    if d3 >= 0.0 && d4 <= d3 {
-        return b;
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        return a + ab * (d1 / (d1 - d3));
-    }
-    let cp = p - c;
-    let d5 = ab.dot(cp);
-    let d6 = ac.dot(cp);
-    if d6 >= 0.0 && d5 <= d6 {
-        return c;
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        return a + ac * (d2 / (d2 - d6));
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
-    }
-    let denom = 1.0 / (va + vb + vc);
-    a + ab * (vb * denom) + ac * (vc * denom)
+    closest_point_on_triangle(a, b, c, p).distance(p)
 }
