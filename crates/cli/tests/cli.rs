@@ -1,49 +1,11 @@
 //! The `meshwalk` binary as a user runs it: output, exit codes, and never losing a file.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn meshwalk(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_meshwalk"))
-        .args(args)
-        .current_dir(workspace())
-        .output()
-        .expect("meshwalk runs")
-}
+use std::path::Path;
+use std::process::Command;
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn stdout(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-/// A temporary folder removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> Self {
-        let path = std::env::temp_dir().join(format!("meshwalk-cli-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&path);
-        std::fs::create_dir_all(&path).unwrap();
-        TempDir(path)
-    }
-
-    fn join(&self, name: &str) -> String {
-        self.0.join(name).display().to_string()
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
+use common::{meshwalk, shared, stderr, stdout, workspace, TempDir};
 
 const CAMPUS: &str = "examples/models/campus-mini.obj";
 
@@ -209,16 +171,6 @@ fn serve_refuses_a_missing_site_in_one_line() {
         stderr(&output).trim(),
         "error: cannot open the site folder no/such/site: No such file or directory (os error 2)"
     );
-}
-
-fn shared(relative: &str) -> Option<String> {
-    let path = workspace().join("../shared").join(relative);
-    if path.exists() {
-        Some(path.display().to_string())
-    } else {
-        eprintln!("skipping: {} not found", path.display());
-        None
-    }
 }
 
 fn triangles_in(file: &str) -> u64 {

@@ -4,61 +4,11 @@
 //! back with `meshwalk info --json` to check the triangle count the command reported.
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
+mod common;
+
+use common::{meshwalk, shared, stderr, workspace, TempDir};
 use std::time::Instant;
-
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn meshwalk(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_meshwalk"))
-        .args(args)
-        .current_dir(workspace())
-        .output()
-        .expect("meshwalk runs")
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-/// A temporary folder removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> Self {
-        let path = std::env::temp_dir().join(format!(
-            "meshwalk-simplify-glb-{name}-{}",
-            std::process::id()
-        ));
-        let _ = std::fs::remove_dir_all(&path);
-        std::fs::create_dir_all(&path).unwrap();
-        TempDir(path)
-    }
-
-    fn join(&self, name: &str) -> String {
-        self.0.join(name).display().to_string()
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-/// `../shared/RELATIVE` from the repository root, or `None` (saying so) when missing.
-fn shared(relative: &str) -> Option<String> {
-    let path = workspace().join("../shared").join(relative);
-    if path.exists() {
-        Some(path.display().to_string())
-    } else {
-        eprintln!("skipping: {} not found", path.display());
-        None
-    }
-}
 
 /// `meshwalk info --json FILE`.
 fn info(file: &str) -> serde_json::Value {
