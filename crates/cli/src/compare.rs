@@ -1,12 +1,18 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use meshwalk_simplify::{compare, CompareOptions};
+use meshwalk_mesh::{IndexedMesh, Scene};
+use meshwalk_simplify::{compare, CompareOptions, OneSided};
 
 use crate::load_args::LoadArgs;
 
 /// `meshwalk compare A B`.
 #[derive(Args, Debug)]
+#[command(
+    after_help = "When both models have texture coordinates, it also prints how far \
+the texture slides: at each sample, the distance between its UV and the other model's UV at \
+the closest point, in UV units (fractions of the texture), mean and max each way."
+)]
 pub struct CompareArgs {
     /// The reference model (distances are fractions of its bounding-box diagonal).
     pub reference: PathBuf,
@@ -18,24 +24,39 @@ pub struct CompareArgs {
     /// Seed of the sampling: the same seed gives the same figures.
     #[arg(long, default_value_t = CompareOptions::default().seed)]
     pub seed: u64,
-    /// Print JSON instead of text.
+    /// Print JSON instead of text (`uv` holds the texture deviations, null without UVs).
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
     pub load: LoadArgs,
 }
 
+/// The scene's surface, with texture coordinates when every object has them (the
+/// merged surface has none of its own).
+fn surface(scene: &Scene) -> IndexedMesh {
+    let mut surface = scene.merged_surface();
+    surface.uvs = scene
+        .objects
+        .iter()
+        .map(|o| o.mesh.uvs.as_deref())
+        .collect::<Option<Vec<_>>>()
+        .map(|uvs| uvs.concat());
+    surface
+}
+
 pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
     let reference = args.load.load(&args.reference)?.scene;
     let other = args.load.load(&args.other)?.scene;
-    let a = reference.merged_surface();
+    let a = surface(&reference);
     let options = CompareOptions {
         area_samples: args.samples,
         seed: args.seed,
     };
-    let result = compare(&a, &other.merged_surface(), &options);
+    let result = compare(&a, &surface(&other), &options);
     let diagonal = a.aabb().diagonal();
+    let uv = result.uv_a_to_b.zip(result.uv_b_to_a);
     if args.json {
+        let side = |s: OneSided| serde_json::json!({ "mean": s.mean, "max": s.max });
         let report = serde_json::json!({
             "hausdorff": result.hausdorff,
             "mean": result.mean,
@@ -43,6 +64,10 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
             "other_to_reference": result.b_to_a.max,
             "diagonal": diagonal,
             "samples": result.a_to_b.samples + result.b_to_a.samples,
+            "uv": uv.map(|(ab, ba)| serde_json::json!({
+                "reference_to_other": side(ab),
+                "other_to_reference": side(ba),
+            })),
         });
         println!("{report}");
     } else {
@@ -58,6 +83,12 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
             100.0 * result.b_to_a.max,
             result.a_to_b.samples + result.b_to_a.samples
         );
+        if let Some((ab, ba)) = uv {
+            println!(
+                "  texture slides (UV units): reference → other mean {:.6} max {:.6}, other → reference mean {:.6} max {:.6}",
+                ab.mean, ab.max, ba.mean, ba.max
+            );
+        }
     }
     Ok(())
 }

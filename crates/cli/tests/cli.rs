@@ -280,10 +280,19 @@ fn compare_measures_a_simplified_copy_and_nothing_for_the_same_model() {
         assert!(output.status.success(), "{}", stderr(&output));
         serde_json::from_str::<serde_json::Value>(&stdout(&output)).unwrap()
     };
-    let itself = measure(&spot, &spot)["hausdorff"].as_f64().unwrap();
-    assert!(itself < 1e-9, "{itself}");
-    let hausdorff = measure(&spot, &simplified)["hausdorff"].as_f64().unwrap();
+    let itself = measure(&spot, &spot);
+    assert!(itself["hausdorff"].as_f64().unwrap() < 1e-9, "{itself}");
+    // Spot is textured: the texture deviation is there, 0 for the same model.
+    let uv_mean =
+        |report: &serde_json::Value| report["uv"]["reference_to_other"]["mean"].as_f64().unwrap();
+    assert!(uv_mean(&itself) < 1e-9, "{itself}");
+    let report = measure(&spot, &simplified);
+    let hausdorff = report["hausdorff"].as_f64().unwrap();
     assert!(hausdorff > 0.0 && hausdorff < 0.01, "{hausdorff}");
+    assert!(
+        uv_mean(&report) > 0.0 && uv_mean(&report) < 0.01,
+        "{report}"
+    );
     assert_eq!(
         measure(&spot, &simplified),
         measure(&spot, &simplified),

@@ -1,6 +1,8 @@
 //! A small bounding-volume hierarchy over triangles for exact closest-point queries
 //! (what [`crate::compare`] needs): flat arrays, built once by median splits, queried
-//! with an explicit stack, nearer child first.
+//! with an explicit stack, nearer child first. Two queries: the distance alone, and the
+//! nearest triangles with where on them the closest point lies (for the texture
+//! coordinates there).
 //!
 //! Layout: `nodes[0]` is the root; an inner node's children are `first` and `first + 1`;
 //! a leaf holds `triangles[first..first + count]` (indices into the mesh's triangles).
@@ -25,6 +27,17 @@ pub(crate) struct Bvh {
     triangles: Vec<u32>,
     corners: Vec<[DVec3; 3]>,
     stack: Vec<u32>,
+}
+
+/// One of the triangles nearest a query point, from [`Bvh::nearest`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Near {
+    /// Index of the triangle.
+    pub(crate) triangle: u32,
+    /// Squared distance from the query point.
+    pub(crate) distance_squared: f64,
+    /// Barycentric weights of the triangle's corners at its point closest to the query.
+    pub(crate) weights: DVec3,
 }
 
 impl Bvh {
@@ -134,6 +147,107 @@ impl Bvh {
         }
         best
     }
+
+    /// The squared distance from `p` to the nearest triangle, bit for bit what
+    /// [`Bvh::distance_squared`] gives (both are the exact minimum: pruning only skips
+    /// boxes no nearer than a triangle already measured), and in `near` every triangle
+    /// whose distance is within `slack(d)` of that distance d, with the weights of its
+    /// closest point. A walk of its own, so that the distance-only query keeps its
+    /// tighter pruning and does no bookkeeping.
+    pub(crate) fn nearest(
+        &mut self,
+        p: DVec3,
+        slack: impl Fn(f64) -> f64,
+        near: &mut Vec<Near>,
+    ) -> f64 {
+        near.clear();
+        let mut best = f64::INFINITY;
+        // Squared distance within which a triangle is kept (and a box is opened).
+        let mut reach = f64::INFINITY;
+        if self.nodes.is_empty() {
+            return best;
+        }
+        self.stack.clear();
+        self.stack.push(0);
+        while let Some(n) = self.stack.pop() {
+            let node = self.nodes[n as usize];
+            if box_distance_squared(&node, p) > reach {
+                continue;
+            }
+            if node.count > 0 {
+                let first = node.first as usize;
+                for &t in &self.triangles[first..first + node.count as usize] {
+                    let [a, b, c] = self.corners[t as usize];
+                    let d = point_triangle_distance_squared(p, a, b, c);
+                    if d > reach {
+                        continue;
+                    }
+                    near.push(Near {
+                        triangle: t,
+                        distance_squared: d,
+                        weights: DVec3::ZERO,
+                    });
+                    if d < best {
+                        best = d;
+                        let distance = d.sqrt();
+                        reach = d.max((distance + slack(distance)).powi(2));
+                    }
+                }
+            } else {
+                let (l, r) = (node.first, node.first + 1);
+                let dl = box_distance_squared(&self.nodes[l as usize], p);
+                let dr = box_distance_squared(&self.nodes[r as usize], p);
+                if dl < dr {
+                    self.stack.push(r);
+                    self.stack.push(l);
+                } else {
+                    self.stack.push(l);
+                    self.stack.push(r);
+                }
+            }
+        }
+        // Triangles kept before the nearest one was found may lie beyond the final reach.
+        near.retain(|n| n.distance_squared <= reach);
+        for n in near.iter_mut() {
+            let [a, b, c] = self.corners[n.triangle as usize];
+            n.weights = barycentric(a, b, c, closest_point_on_triangle(a, b, c, p));
+        }
+        best
+    }
+}
+
+/// Barycentric weights of `q`, a point of triangle `abc`, for its corners (Ericson,
+/// *Real-Time Collision Detection* §3.4). A triangle too thin for those to be accurate
+/// (corner angle under about 10⁻⁵ rad, where the weights' rounding error grows past
+/// 10⁻⁶) is treated as its longest edge, which is where its closest points lie.
+fn barycentric(a: DVec3, b: DVec3, c: DVec3, q: DVec3) -> DVec3 {
+    let (ab, ac, aq) = (b - a, c - a, q - a);
+    let (d00, d01, d11) = (ab.dot(ab), ab.dot(ac), ac.dot(ac));
+    let denom = d00 * d11 - d01 * d01;
+    if denom > 1e-10 * d00 * d11 {
+        let (d20, d21) = (aq.dot(ab), aq.dot(ac));
+        let v = (d11 * d20 - d01 * d21) / denom;
+        let w = (d00 * d21 - d01 * d20) / denom;
+        return DVec3::new(1.0 - v - w, v, w);
+    }
+    // Weights along the edge from corner i to corner j.
+    let edge = |from: DVec3, to: DVec3, i: usize, j: usize| {
+        let e = to - from;
+        let l = e.length_squared();
+        let t = if l > 0.0 {
+            ((q - from).dot(e) / l).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let mut weights = DVec3::ZERO;
+        weights[i] = 1.0 - t;
+        weights[j] = t;
+        (l, weights)
+    };
+    [edge(a, b, 0, 1), edge(b, c, 1, 2), edge(c, a, 2, 0)]
+        .into_iter()
+        .max_by(|x, y| x.0.total_cmp(&y.0))
+        .map_or(DVec3::X, |(_, weights)| weights)
 }
 
 #[inline]
@@ -183,6 +297,64 @@ mod tests {
                 assert_eq!(bvh.distance_squared(p), brute, "round {round}, point {p}");
             }
         }
+    }
+
+    /// `nearest` finds the same distance as `distance_squared`, keeps exactly the
+    /// triangles within the slack of it, and its weights rebuild the closest points.
+    #[test]
+    fn nearest_matches_brute_force() {
+        let mut rng = SplitMix(0xface);
+        for round in 0..10 {
+            let count = 1 + round * 17;
+            let corners: Vec<[DVec3; 3]> = (0..count)
+                .map(|_| {
+                    let a = random_point(&mut rng, 10.0);
+                    [
+                        a,
+                        a + random_point(&mut rng, 3.0),
+                        a + random_point(&mut rng, 3.0),
+                    ]
+                })
+                .collect();
+            let mut bvh = Bvh::new(corners.clone());
+            let mut near = Vec::new();
+            // A wide slack, so that several triangles qualify.
+            let slack = |d: f64| 0.5 + 0.1 * d;
+            for _ in 0..200 {
+                let p = random_point(&mut rng, 12.0) - DVec3::ONE;
+                let best = bvh.distance_squared(p);
+                assert_eq!(bvh.nearest(p, slack, &mut near), best);
+                let reach = (best.sqrt() + slack(best.sqrt())).powi(2);
+                let mut expected: Vec<u32> = (0..count as u32)
+                    .filter(|&t| {
+                        let [a, b, c] = corners[t as usize];
+                        point_triangle_distance_squared(p, a, b, c) <= reach
+                    })
+                    .collect();
+                let mut got: Vec<u32> = near.iter().map(|n| n.triangle).collect();
+                expected.sort_unstable();
+                got.sort_unstable();
+                assert_eq!(got, expected, "round {round}, point {p}");
+                for n in &near {
+                    let [a, b, c] = corners[n.triangle as usize];
+                    let w = n.weights;
+                    let rebuilt = a * w.x + b * w.y + c * w.z;
+                    let closest = closest_point_on_triangle(a, b, c, p);
+                    assert!(rebuilt.distance(closest) < 1e-9, "{rebuilt} vs {closest}");
+                    assert!(w.min_element() >= -1e-12, "{w}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn weights_of_a_degenerate_triangle_follow_its_longest_edge() {
+        let (a, b, c) = (DVec3::ZERO, DVec3::X * 4.0, DVec3::X);
+        assert_eq!(
+            barycentric(a, b, c, DVec3::X * 3.0),
+            DVec3::new(0.25, 0.75, 0.0)
+        );
+        assert_eq!(barycentric(a, a, a, a), DVec3::new(0.0, 0.0, 1.0));
     }
 
     #[test]

@@ -4,13 +4,17 @@
 //! surface (closest point on its triangles, through [`crate::bvh`]); then the other way.
 //! The symmetric Hausdorff distance is the larger of the two maxima.
 //!
+//! When both meshes have texture coordinates, the same samples also measure how far the
+//! texture slides: each sample's UV (interpolated on its own triangle) against the UV of
+//! the other surface at the closest point.
+//!
 //! Unlike Metro, sampling is seeded: the same meshes and options give the same numbers
 //! bit for bit, so two simplifications can be compared exactly.
 
-use meshwalk_geom::DVec3;
+use meshwalk_geom::{DVec3, Vec2};
 use meshwalk_mesh::IndexedMesh;
 
-use crate::bvh::Bvh;
+use crate::bvh::{Bvh, Near};
 
 /// How to sample.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -31,12 +35,13 @@ impl Default for CompareOptions {
     }
 }
 
-/// One direction of [`Comparison`]: from the samples of one mesh to the other surface.
+/// One direction of [`Comparison`]: from the samples of one mesh to the other surface
+/// (distances, or for the `uv_` fields texture-coordinate deviations).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OneSided {
-    /// Largest sample distance.
+    /// Largest over the samples.
     pub max: f32,
-    /// Mean sample distance.
+    /// Mean over the samples.
     pub mean: f32,
     /// Samples taken (vertices + area samples).
     pub samples: usize,
@@ -55,6 +60,14 @@ pub struct Comparison {
     pub a_to_b: OneSided,
     /// From `b`'s samples to `a`.
     pub b_to_a: OneSided,
+    /// How far the texture slides from `a` to `b`, when both have texture coordinates:
+    /// for each of `a`'s samples, |uv − uv'| between its UV and `b`'s UV at the closest
+    /// point of `b`, in UV units (fractions of the texture, not of the diagonal). Where
+    /// the closest point is tied between triangles — at a UV seam, where two charts
+    /// meet — the smallest deviation among them counts. `None` unless both have UVs.
+    pub uv_a_to_b: Option<OneSided>,
+    /// The same from `b`'s samples to `a`.
+    pub uv_b_to_a: Option<OneSided>,
 }
 
 /// Compares the surfaces of `a` and `b` (see the module documentation).
@@ -71,8 +84,24 @@ pub fn compare(a: &IndexedMesh, b: &IndexedMesh, options: &CompareOptions) -> Co
     } else {
         1.0
     };
-    let a_to_b = one_sided(a, b, options, options.seed, scale);
-    let b_to_a = one_sided(b, a, options, options.seed ^ 0x9e37_79b9_7f4a_7c15, scale);
+    // Seam ties: a closest point on the other chart's side of a seam is the same edge
+    // point computed from another triangle, so its distance differs by rounding only, a
+    // few 10⁻¹⁴ of the coordinates involved (the turned seam tests see such ties).
+    // 10⁻⁹ of the diagonal is far above that and far below any real difference between
+    // the meshes; the 10⁻⁶·d term keeps the margin above the rounding when a sample
+    // lies far from the other surface (its own coordinates, and so the rounding, then
+    // grow with d).
+    let tie = 1e-9 * diagonal;
+    let slack = |d: f64| tie.max(1e-6 * d);
+    let (a_to_b, uv_a_to_b) = one_sided(a, b, options, options.seed, scale, slack);
+    let (b_to_a, uv_b_to_a) = one_sided(
+        b,
+        a,
+        options,
+        options.seed ^ 0x9e37_79b9_7f4a_7c15,
+        scale,
+        slack,
+    );
     let total = a_to_b.samples + b_to_a.samples;
     let mean = if total == 0 {
         0.0
@@ -86,6 +115,8 @@ pub fn compare(a: &IndexedMesh, b: &IndexedMesh, options: &CompareOptions) -> Co
         mean: mean as f32,
         a_to_b,
         b_to_a,
+        uv_a_to_b,
+        uv_b_to_a,
     }
 }
 
@@ -95,8 +126,20 @@ fn corners(mesh: &IndexedMesh) -> Vec<[DVec3; 3]> {
         .collect()
 }
 
-/// The samples of `from`: its referenced vertices, then area-weighted points.
-pub(crate) fn samples(from: &IndexedMesh, area_samples: usize, seed: u64) -> Vec<DVec3> {
+/// A texture coordinate in f64, as a point of the z = 0 plane (the geometry crate has no
+/// f64 2-vector; distances come out the same).
+fn uv_point(uv: Vec2) -> DVec3 {
+    uv.extend(0.0).as_dvec3()
+}
+
+/// The samples of `from`: its referenced vertices, then area-weighted points; and, when
+/// `uvs` (`from`'s texture coordinates) are given, each sample's UV (otherwise none).
+pub(crate) fn samples(
+    from: &IndexedMesh,
+    area_samples: usize,
+    seed: u64,
+    uvs: Option<&[Vec2]>,
+) -> (Vec<DVec3>, Vec<DVec3>) {
     let triangles = corners(from);
     let mut used = vec![false; from.positions.len()];
     for &v in &from.indices {
@@ -109,6 +152,13 @@ pub(crate) fn samples(from: &IndexedMesh, area_samples: usize, seed: u64) -> Vec
         .filter(|(_, &u)| u)
         .map(|(p, _)| p.as_dvec3())
         .collect();
+    let mut sample_uvs: Vec<DVec3> = uvs.map_or_else(Vec::new, |uvs| {
+        uvs.iter()
+            .zip(&used)
+            .filter(|(_, &u)| u)
+            .map(|(&uv, _)| uv_point(uv))
+            .collect()
+    });
     let mut cumulative = Vec::with_capacity(triangles.len());
     let mut total = 0.0;
     for [a, b, c] in &triangles {
@@ -127,41 +177,84 @@ pub(crate) fn samples(from: &IndexedMesh, area_samples: usize, seed: u64) -> Vec
             // Uniform on the triangle (Osada et al. 2002).
             let (s, u) = (rng.unit().sqrt(), rng.unit());
             points.push(a * (1.0 - s) + b * (s * (1.0 - u)) + c * (s * u));
+            if let Some(uvs) = uvs {
+                let [a, b, c] = [0, 1, 2].map(|k| uv_point(uvs[from.indices[3 * t + k] as usize]));
+                sample_uvs.push(a * (1.0 - s) + b * (s * (1.0 - u)) + c * (s * u));
+            }
         }
     }
-    points
+    (points, sample_uvs)
 }
 
+/// From `from`'s samples to `to`: the distances (scaled by `scale`) and, when both have
+/// texture coordinates, the UV deviations, the tie between triangles being `slack` of
+/// the distance (see [`compare`]).
 fn one_sided(
     from: &IndexedMesh,
     to: &IndexedMesh,
     options: &CompareOptions,
     seed: u64,
     scale: f64,
-) -> OneSided {
-    let points = samples(from, options.area_samples, seed);
+    slack: impl Fn(f64) -> f64,
+) -> (OneSided, Option<OneSided>) {
+    let uvs = from.uvs.as_deref().zip(to.uvs.as_deref());
+    let (points, from_uvs) = samples(from, options.area_samples, seed, uvs.map(|(f, _)| f));
     let to_triangles = corners(to);
     if to_triangles.is_empty() || from.indices.is_empty() {
         let none = from.indices.is_empty() && to_triangles.is_empty();
         let d = if none { 0.0 } else { f32::INFINITY };
-        return OneSided {
+        let side = OneSided {
             max: d,
             mean: d,
             samples: if none { 0 } else { points.len() },
         };
+        return (side, uvs.map(|_| side));
     }
     let mut bvh = Bvh::new(to_triangles);
     let (mut max, mut sum) = (0.0f64, 0.0f64);
-    for &p in &points {
-        let d = bvh.distance_squared(p).sqrt();
-        max = max.max(d);
-        sum += d;
-    }
-    OneSided {
+    let uv = if let Some((_, to_uvs)) = uvs {
+        let to_uv_corners: Vec<[DVec3; 3]> = to
+            .triangles()
+            .map(|t| t.map(|v| uv_point(to_uvs[v as usize])))
+            .collect();
+        let (mut uv_max, mut uv_sum) = (0.0f64, 0.0f64);
+        let mut near: Vec<Near> = Vec::new();
+        for (&p, &uv) in points.iter().zip(&from_uvs) {
+            // The same distance as the plain query below, so the geometric figures do
+            // not depend on whether the meshes have UVs.
+            let d = bvh.nearest(p, &slack, &mut near).sqrt();
+            max = max.max(d);
+            sum += d;
+            let deviation = near
+                .iter()
+                .map(|n| {
+                    let [a, b, c] = to_uv_corners[n.triangle as usize];
+                    let w = n.weights;
+                    (a * w.x + b * w.y + c * w.z).distance(uv)
+                })
+                .fold(f64::INFINITY, f64::min);
+            uv_max = uv_max.max(deviation);
+            uv_sum += deviation;
+        }
+        Some(OneSided {
+            max: uv_max as f32,
+            mean: (uv_sum / points.len() as f64) as f32,
+            samples: points.len(),
+        })
+    } else {
+        for &p in &points {
+            let d = bvh.distance_squared(p).sqrt();
+            max = max.max(d);
+            sum += d;
+        }
+        None
+    };
+    let side = OneSided {
         max: (max * scale) as f32,
         mean: (sum / points.len() as f64 * scale) as f32,
         samples: points.len(),
-    }
+    };
+    (side, uv)
 }
 
 /// SplitMix64 (Steele et al. 2014): tiny, seedable, good enough for sampling.
@@ -218,7 +311,7 @@ mod tests {
                 seed: round as u64,
             };
             let result = compare(&a, &b, &options);
-            let points = samples(&a, options.area_samples, options.seed);
+            let (points, _) = samples(&a, options.area_samples, options.seed, None);
             let tb = corners(&b);
             let brute = points
                 .iter()
