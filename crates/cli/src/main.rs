@@ -32,7 +32,8 @@ enum Command {
     /// Simplify every object of a model (QEM half-edge collapse, feature edges kept).
     Simplify(simplify::SimplifyArgs),
     /// Measure how far one model's surface lies from another's (symmetric Hausdorff and
-    /// mean distance, as fractions of the first model's bounding-box diagonal).
+    /// mean distance, as fractions of the first model's bounding-box diagonal) and, when
+    /// both have UVs, how far the texture slides.
     Compare(compare::CompareArgs),
     /// Serve a site folder over HTTP, on this machine or (with --host 0.0.0.0) the LAN.
     Serve(serve::ServeArgs),

@@ -46,6 +46,14 @@ pub struct SimplifyArgs {
     /// Edges whose faces meet at more than this dihedral angle (degrees) are creases.
     #[arg(long, default_value_t = DEFAULT_CREASE_ANGLE_DEG)]
     pub crease_angle: f32,
+    /// Texture-aware cost: how much a collapse's texture slide counts against its
+    /// geometric error (0: geometry only). With W > 0 a collapse that moves the UVs under
+    /// a vertex by d (a fraction of the texture) costs as much as moving the vertex by
+    /// √W·d of the bounding-box diagonal. On spot at 25 %, 0.1 cuts the mean texture
+    /// slide by 30 % for 9 % more mean geometric error (crates/simplify/BENCHMARKS.md),
+    /// and takes about twice as long. Models without UVs ignore it.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub uv_weight: f32,
     /// Let collapses tear UV and normal seams: where a model's faces share positions but
     /// not UVs or normals everywhere (flat-shaded or per-face UV exports), kept seams
     /// leave nothing to collapse. The surface stays closed; the texture layout and the
@@ -147,6 +155,7 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
                 PlacementArg::Optimal => Placement::Optimal,
             },
             keep_seams: !args.tear_seams,
+            uv_weight: args.uv_weight,
         };
         bar.set_message(object.name.clone());
         let input_triangles = object.mesh.triangle_count() as u64;

@@ -247,6 +247,43 @@ fn simplify_tears_seams_only_when_asked() {
     assert_eq!(triangles_in(&torn), 190);
 }
 
+/// The texture-aware cost keeps spot's texture steadier (the bench measures by how much)
+/// and refuses a negative weight in one line.
+#[test]
+fn simplify_weighs_the_texture_when_asked() {
+    let Some(spot) = shared("models/spot.obj") else {
+        return;
+    };
+    let dir = TempDir::new("uv-weight");
+    let slide = |file: &str| {
+        let output = meshwalk(&["compare", &spot, file, "--json"]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        let report: serde_json::Value = serde_json::from_str(&stdout(&output)).unwrap();
+        report["uv"]["reference_to_other"]["mean"].as_f64().unwrap()
+    };
+    let mut slides = Vec::new();
+    for weight in ["0", "0.1"] {
+        let out = dir.join(&format!("spot-{weight}.glb"));
+        let output = meshwalk(&[
+            "simplify",
+            &spot,
+            &out,
+            "--ratio",
+            "0.25",
+            "--uv-weight",
+            weight,
+        ]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        slides.push(slide(&out));
+    }
+    assert!(slides[1] < 0.8 * slides[0], "texture slides {slides:?}");
+    let output = meshwalk(&["simplify", &spot, &dir.join("x.glb"), "--uv-weight", "-1"]);
+    assert_eq!(output.status.code(), Some(1));
+    let message = stderr(&output);
+    assert_eq!(message.lines().count(), 1, "{message}");
+    assert!(message.contains("UV weight is -1"), "{message}");
+}
+
 #[test]
 fn simplify_rejects_rising_levels() {
     let output = meshwalk(&["simplify", CAMPUS, "x.glb", "--lods", "0.5,0.6"]);

@@ -126,19 +126,20 @@ impl Open3d {
             Err(e) => return Err(format!("{}: {e}", timings.display())),
         };
         let fail = |what: &str| format!("{}: {what}", timings.display());
-        let root = json::parse(&text).map_err(|e| fail(&e))?;
+        let root: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| fail(&e.to_string()))?;
         let version = root
             .get("open3d_version")
-            .and_then(json::Value::as_str)
+            .and_then(serde_json::Value::as_str)
             .ok_or_else(|| fail("no \"open3d_version\" string"))?
             .to_string();
         let runs = root
             .get("runs")
-            .and_then(json::Value::as_f64)
+            .and_then(serde_json::Value::as_f64)
             .unwrap_or(0.0) as usize;
         let results = root
             .get("results")
-            .and_then(json::Value::as_array)
+            .and_then(serde_json::Value::as_array)
             .ok_or_else(|| fail("no \"results\" array"))?;
         let mut cases = HashMap::new();
         for (i, result) in results.iter().enumerate() {
@@ -158,7 +159,7 @@ impl Open3d {
                 .to_string();
             let ratio = number("ratio")?;
             // NAME-RATIO.obj is the folder's naming rule; "file" says so explicitly.
-            let file = match result.get("file").and_then(json::Value::as_str) {
+            let file = match result.get("file").and_then(serde_json::Value::as_str) {
                 Some(file) => dir.join(file),
                 None => dir.join(format!("{model}-{}.obj", percent(ratio))),
             };
@@ -238,6 +239,120 @@ impl Tally {
             self.wins += 1;
         }
     }
+}
+
+/// The attribute-aware cost's own table: the textured benchmark model at 25 % and 10 %,
+/// geometry-only and with `uv_weight`, beside meshoptimizer positions-only and with its
+/// UV attribute weights — Hausdorff and how far the texture slides (`compare`'s UV
+/// deviation: the larger of the two one-sided means, in fractions of the texture; the
+/// maxima are left out, as they come from samples that meet the other chart at a seam).
+fn texture_table(compare_options: &CompareOptions) -> String {
+    const MODEL: &str = "spot";
+    const UV_WEIGHT: f32 = 0.1;
+    const MESHOPT_UV_WEIGHT: f32 = 1.0;
+    let mut table = format!(
+        "## Texture (`uv_weight`)\n\n{MODEL}: meshwalk endpoint placement with `uv_weight` 0 and \
+         {UV_WEIGHT}; meshoptimizer positions-only and `simplify_with_attributes` with both UV \
+         weights {MESHOPT_UV_WEIGHT}. UV slide: the larger one-sided mean texture-coordinate \
+         deviation (fraction of the texture).\n\n\
+         | target | variant | tris | ms | Hausdorff % | mean % | UV slide |\n\
+         |---|---|---:|---:|---:|---:|---:|\n"
+    );
+    let Some((mesh, _)) = load(MODEL) else {
+        return table;
+    };
+    let Some(uvs) = mesh.uvs.clone() else {
+        table.push_str("(no UVs)\n");
+        return table;
+    };
+    let positions: Vec<[f32; 3]> = mesh.positions.iter().map(|p| p.to_array()).collect();
+    let attributes: Vec<f32> = uvs.iter().flat_map(|uv| uv.to_array()).collect();
+    let unlocked = vec![false; mesh.vertex_count()];
+    for ratio in [0.25f32, 0.1] {
+        let target = (f64::from(ratio) * mesh.triangle_count() as f64).round() as usize;
+        let ours = |uv_weight: f32| {
+            let options = SimplifyOptions {
+                target: Target::Triangles(target),
+                uv_weight,
+                ..SimplifyOptions::default()
+            };
+            let mesh = &mesh;
+            move || simplify(mesh, &options).expect("valid mesh").mesh
+        };
+        let theirs = |weight: Option<f32>| {
+            let (mesh, positions, attributes, unlocked) =
+                (&mesh, &positions, &attributes, &unlocked);
+            move || {
+                let indices = match weight {
+                    None => meshopt::simplify_decoder(
+                        &mesh.indices,
+                        positions,
+                        3 * target,
+                        f32::MAX,
+                        meshopt::SimplifyOptions::None,
+                        None,
+                    ),
+                    Some(w) => meshopt::simplify_with_attributes_and_locks_decoder(
+                        &mesh.indices,
+                        positions,
+                        attributes,
+                        &[w, w],
+                        // Bytes from one vertex's UV to the next; no vertex locked.
+                        std::mem::size_of::<[f32; 2]>(),
+                        unlocked,
+                        3 * target,
+                        f32::MAX,
+                        meshopt::SimplifyOptions::None,
+                        None,
+                    ),
+                };
+                IndexedMesh {
+                    indices,
+                    material_ranges: Vec::new(),
+                    ..mesh.clone()
+                }
+            }
+        };
+        let variants: [(String, Box<dyn Fn() -> IndexedMesh + '_>); 4] = [
+            ("meshwalk".into(), Box::new(ours(0.0))),
+            (
+                format!("meshwalk uv_weight {UV_WEIGHT}"),
+                Box::new(ours(UV_WEIGHT)),
+            ),
+            ("meshopt".into(), Box::new(theirs(None))),
+            (
+                format!("meshopt attributes {MESHOPT_UV_WEIGHT}"),
+                Box::new(theirs(Some(MESHOPT_UV_WEIGHT))),
+            ),
+        ];
+        let mut times = vec![Vec::with_capacity(RUNS); variants.len()];
+        let mut outputs = vec![IndexedMesh::default(); variants.len()];
+        // Interleaved, so that all see the same machine load.
+        for _ in 0..RUNS {
+            for (k, (_, run)) in variants.iter().enumerate() {
+                let start = Instant::now();
+                outputs[k] = run();
+                times[k].push(start.elapsed());
+            }
+        }
+        for (((name, _), output), times) in variants.iter().zip(&outputs).zip(times) {
+            let quality = compare(&mesh, output, compare_options);
+            let slide = [quality.uv_a_to_b, quality.uv_b_to_a]
+                .iter()
+                .flatten()
+                .map(|side| side.mean)
+                .fold(0.0f64, |a, b| a.max(f64::from(b)));
+            table.push_str(&format!(
+                "| {:.0} % | {name} | {} | {:.2} | {:.4} | {:.4} | {slide:.5} |\n",
+                ratio * 100.0,
+                output.triangle_count(),
+                median(times),
+                quality.hausdorff * 100.0,
+                quality.mean * 100.0,
+            ));
+        }
+    }
+    table
 }
 
 fn main() {
@@ -390,6 +505,8 @@ fn main() {
         endpoint_vs_meshopt.wins, endpoint_vs_meshopt.rows
     );
     print!("\n{summary}");
+    let texture = texture_table(&compare_options);
+    print!("\n{texture}");
     let open3d_note = match &open3d {
         Some(o) => format!(
             "Open3D columns: Open3D {}'s `simplify_quadric_decimation` (full collapse, the \
@@ -413,295 +530,12 @@ fn main() {
          meshwalk columns: endpoint placement (half-edge collapse, the default); optimal: \
          `Placement::Optimal` (full collapse, eq. 5), timed in the same interleaved runs. \
          {open3d_note}\n\n\
-         Machine: {}. (A shared machine; absolute times vary run to run, ratios less.)\n\n{table}\n{summary}",
+         Machine: {}. (A shared machine; absolute times vary run to run, ratios less.)\n\n{table}\n{summary}\n{texture}",
         compare_options.area_samples,
         machine()
     );
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/BENCHMARKS.md");
     if let Err(e) = std::fs::write(path, report) {
         eprintln!("could not write {path}: {e}");
-    }
-}
-
-/// Just enough JSON to read `timings.json`: the whole grammar (RFC 8259), no
-/// serialisation. The bench's only dev-dependencies are the peer and the loader, and a
-/// serde stack for one small file written by our own script is not worth adding to them.
-mod json {
-    use std::collections::BTreeMap;
-
-    /// A parsed JSON value.
-    #[derive(Debug, PartialEq)]
-    pub enum Value {
-        Null,
-        Bool(bool),
-        Number(f64),
-        String(String),
-        Array(Vec<Value>),
-        Object(BTreeMap<String, Value>),
-    }
-
-    impl Value {
-        /// The member `key` of an object.
-        pub fn get(&self, key: &str) -> Option<&Value> {
-            match self {
-                Value::Object(members) => members.get(key),
-                _ => None,
-            }
-        }
-
-        pub fn as_f64(&self) -> Option<f64> {
-            match self {
-                Value::Number(n) => Some(*n),
-                _ => None,
-            }
-        }
-
-        pub fn as_str(&self) -> Option<&str> {
-            match self {
-                Value::String(s) => Some(s),
-                _ => None,
-            }
-        }
-
-        pub fn as_array(&self) -> Option<&[Value]> {
-            match self {
-                Value::Array(items) => Some(items),
-                _ => None,
-            }
-        }
-    }
-
-    /// Parses one JSON document; the error names the byte offset where it went wrong.
-    pub fn parse(text: &str) -> Result<Value, String> {
-        let mut parser = Parser {
-            text: text.as_bytes(),
-            at: 0,
-        };
-        let value = parser.value(0)?;
-        parser.skip_space();
-        if parser.at != parser.text.len() {
-            return Err(parser.error("text after the JSON value"));
-        }
-        Ok(value)
-    }
-
-    /// Deeper nesting than this is refused rather than risking the stack.
-    const MAX_DEPTH: usize = 64;
-
-    struct Parser<'a> {
-        text: &'a [u8],
-        at: usize,
-    }
-
-    impl Parser<'_> {
-        fn error(&self, what: &str) -> String {
-            format!("invalid JSON at byte {}: {what}", self.at)
-        }
-
-        fn skip_space(&mut self) {
-            while let Some(b' ' | b'\t' | b'\n' | b'\r') = self.text.get(self.at) {
-                self.at += 1;
-            }
-        }
-
-        fn expect(&mut self, byte: u8) -> Result<(), String> {
-            self.skip_space();
-            if self.text.get(self.at) == Some(&byte) {
-                self.at += 1;
-                Ok(())
-            } else {
-                Err(self.error(&format!("expected '{}'", byte as char)))
-            }
-        }
-
-        fn literal(&mut self, word: &str, value: Value) -> Result<Value, String> {
-            if self.text[self.at..].starts_with(word.as_bytes()) {
-                self.at += word.len();
-                Ok(value)
-            } else {
-                Err(self.error("unknown literal"))
-            }
-        }
-
-        fn value(&mut self, depth: usize) -> Result<Value, String> {
-            if depth > MAX_DEPTH {
-                return Err(self.error("nested too deeply"));
-            }
-            self.skip_space();
-            match self.text.get(self.at) {
-                None => Err(self.error("unexpected end")),
-                Some(b'{') => self.object(depth),
-                Some(b'[') => self.array(depth),
-                Some(b'"') => self.string().map(Value::String),
-                Some(b't') => self.literal("true", Value::Bool(true)),
-                Some(b'f') => self.literal("false", Value::Bool(false)),
-                Some(b'n') => self.literal("null", Value::Null),
-                Some(_) => self.number(),
-            }
-        }
-
-        fn object(&mut self, depth: usize) -> Result<Value, String> {
-            self.at += 1;
-            let mut members = BTreeMap::new();
-            self.skip_space();
-            if self.text.get(self.at) == Some(&b'}') {
-                self.at += 1;
-                return Ok(Value::Object(members));
-            }
-            loop {
-                self.skip_space();
-                if self.text.get(self.at) != Some(&b'"') {
-                    return Err(self.error("expected a member name"));
-                }
-                let key = self.string()?;
-                self.expect(b':')?;
-                members.insert(key, self.value(depth + 1)?);
-                self.skip_space();
-                match self.text.get(self.at) {
-                    Some(b',') => self.at += 1,
-                    Some(b'}') => {
-                        self.at += 1;
-                        return Ok(Value::Object(members));
-                    }
-                    _ => return Err(self.error("expected ',' or '}'")),
-                }
-            }
-        }
-
-        fn array(&mut self, depth: usize) -> Result<Value, String> {
-            self.at += 1;
-            let mut items = Vec::new();
-            self.skip_space();
-            if self.text.get(self.at) == Some(&b']') {
-                self.at += 1;
-                return Ok(Value::Array(items));
-            }
-            loop {
-                items.push(self.value(depth + 1)?);
-                self.skip_space();
-                match self.text.get(self.at) {
-                    Some(b',') => self.at += 1,
-                    Some(b']') => {
-                        self.at += 1;
-                        return Ok(Value::Array(items));
-                    }
-                    _ => return Err(self.error("expected ',' or ']'")),
-                }
-            }
-        }
-
-        fn eat(&mut self, byte: u8) -> bool {
-            let found = self.text.get(self.at) == Some(&byte);
-            self.at += usize::from(found);
-            found
-        }
-
-        fn digits(&mut self) -> usize {
-            let start = self.at;
-            while let Some(b'0'..=b'9') = self.text.get(self.at) {
-                self.at += 1;
-            }
-            self.at - start
-        }
-
-        /// `-? (0 | [1-9][0-9]*) (. [0-9]+)? ([eE] [+-]? [0-9]+)?`, JSON's number grammar,
-        /// which is narrower than what `f64::from_str` accepts ("+1", "1.", "inf").
-        fn number(&mut self) -> Result<Value, String> {
-            let start = self.at;
-            self.eat(b'-');
-            match self.text.get(self.at) {
-                Some(b'0') => self.at += 1,
-                Some(b'1'..=b'9') => {
-                    self.digits();
-                }
-                _ => return Err(self.error("expected a value")),
-            }
-            if self.eat(b'.') && self.digits() == 0 {
-                return Err(self.error("expected a digit after '.'"));
-            }
-            if self.eat(b'e') || self.eat(b'E') {
-                if !self.eat(b'+') {
-                    self.eat(b'-');
-                }
-                if self.digits() == 0 {
-                    return Err(self.error("expected a digit in the exponent"));
-                }
-            }
-            // ASCII digits and signs only, so always UTF-8 and always an f64 spelling.
-            let span = std::str::from_utf8(&self.text[start..self.at]).unwrap_or_default();
-            span.parse::<f64>()
-                .map(Value::Number)
-                .map_err(|_| self.error("unreadable number"))
-        }
-
-        fn hex4(&mut self) -> Result<u32, String> {
-            let digits = self
-                .text
-                .get(self.at..self.at + 4)
-                .and_then(|d| std::str::from_utf8(d).ok())
-                .and_then(|d| u32::from_str_radix(d, 16).ok())
-                .ok_or_else(|| self.error("expected four hex digits after \\u"))?;
-            self.at += 4;
-            Ok(digits)
-        }
-
-        fn string(&mut self) -> Result<String, String> {
-            self.at += 1;
-            let mut out = String::new();
-            loop {
-                let start = self.at;
-                while let Some(&b) = self.text.get(self.at) {
-                    if b == b'"' || b == b'\\' || b < 0x20 {
-                        break;
-                    }
-                    self.at += 1;
-                }
-                // The input is a &str and the run stops only at ASCII bytes, so it is
-                // whole UTF-8.
-                out.push_str(std::str::from_utf8(&self.text[start..self.at]).unwrap_or_default());
-                match self.text.get(self.at) {
-                    Some(b'"') => {
-                        self.at += 1;
-                        return Ok(out);
-                    }
-                    Some(b'\\') => {
-                        self.at += 1;
-                        let escape = self.text.get(self.at).copied();
-                        self.at += 1;
-                        match escape {
-                            Some(b'"') => out.push('"'),
-                            Some(b'\\') => out.push('\\'),
-                            Some(b'/') => out.push('/'),
-                            Some(b'b') => out.push('\u{8}'),
-                            Some(b'f') => out.push('\u{c}'),
-                            Some(b'n') => out.push('\n'),
-                            Some(b'r') => out.push('\r'),
-                            Some(b't') => out.push('\t'),
-                            Some(b'u') => {
-                                let mut code = self.hex4()?;
-                                // Characters outside the BMP come as a surrogate pair.
-                                if (0xd800..0xdc00).contains(&code)
-                                    && self.text[self.at..].starts_with(b"\\u")
-                                {
-                                    self.at += 2;
-                                    let low = self.hex4()?;
-                                    if !(0xdc00..0xe000).contains(&low) {
-                                        return Err(self.error("unpaired surrogate"));
-                                    }
-                                    code = 0x10000 + ((code - 0xd800) << 10) + (low - 0xdc00);
-                                }
-                                out.push(
-                                    char::from_u32(code)
-                                        .ok_or_else(|| self.error("unpaired surrogate"))?,
-                                );
-                            }
-                            _ => return Err(self.error("unknown escape")),
-                        }
-                    }
-                    Some(_) => return Err(self.error("control character in a string")),
-                    None => return Err(self.error("unterminated string")),
-                }
-            }
-        }
     }
 }

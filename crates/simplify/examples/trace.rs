@@ -36,6 +36,7 @@ fn main() {
         } else {
             meshwalk_simplify::Placement::Endpoint
         },
+        uv_weight: env("UVW", 0.0),
         ..SimplifyOptions::default()
     };
     if std::env::var_os("QUALITY").is_some() {

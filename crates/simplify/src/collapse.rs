@@ -33,10 +33,10 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-use meshwalk_geom::{DVec3, Vec3};
+use meshwalk_geom::{DVec3, Vec2, Vec3};
 
 use crate::classify::{classify, face_normal, BORDER, FEATURE, LOCKED};
-use crate::quadric::{Quadric, LANES};
+use crate::quadric::{uv_gradients, Quadric, UvQuadric, LANES};
 use crate::weld::{FanEntry, Fans, Topology, NONE};
 use crate::Stop;
 
@@ -86,6 +86,8 @@ pub(crate) struct Settings {
     pub(crate) feature_weight: f32,
     pub(crate) crease_cos: f64,
     pub(crate) keep_seams: bool,
+    /// Weight of the texture-coordinate error against the geometric one (0: off).
+    pub(crate) uv_weight: f32,
     /// Whether to log every collapse for a progressive mesh.
     pub(crate) record: bool,
 }
@@ -183,6 +185,11 @@ pub(crate) struct Engine {
     max_key_done: f32,
     keep_seams: bool,
     optimal: bool,
+    /// UV of each attribute copy (input vertex), and its texture-coordinate quadric
+    /// ([`UvQuadric`], in the frame of its welded vertex's origin and its own UV); both
+    /// empty unless the cost is attribute-aware.
+    uv: Vec<Vec2>,
+    uv_quadric: Vec<UvQuadric>,
     /// Where the collapse that the last successful [`Engine::valid`] checked puts u.
     placed: Vec3,
     /// Scratch for [`Engine::valid`]: the triangles on the edge.
@@ -195,7 +202,7 @@ pub(crate) struct Engine {
 }
 
 impl Engine {
-    pub(crate) fn new(topo: Topology, settings: &Settings) -> Engine {
+    pub(crate) fn new(topo: Topology, uvs: Option<&[Vec2]>, settings: &Settings) -> Engine {
         let n = topo.position.len();
         let mut fans = Fans::default();
         fans.rebuild(&topo.corner_vertex, n);
@@ -271,6 +278,12 @@ impl Engine {
             max_cost_done: 0.0,
             max_key_done: 0.0,
             keep_seams: settings.keep_seams,
+            uv_quadric: uv_quadrics(&topo, uvs, settings.uv_weight),
+            uv: if settings.uv_weight > 0.0 {
+                uvs.map_or_else(Vec::new, <[Vec2]>::to_vec)
+            } else {
+                Vec::new()
+            },
             optimal: settings.optimal,
             placed: Vec3::ZERO,
             w_fan: Vec::with_capacity(32),
@@ -305,7 +318,7 @@ impl Engine {
                 f32::INFINITY
             }
         };
-        let endpoint = (py, normalise(qx.eval(py - ox)));
+        let endpoint = (py, normalise(qx.eval(py - ox) + self.uv_error(x, y, py)));
         let plain =
             (self.flags[x as usize] | self.flags[y as usize]) & (BORDER | FEATURE | LOCKED) == 0;
         if !self.optimal || !plain {
@@ -324,7 +337,7 @@ impl Engine {
         // placement costs the same up to rounding, and the endpoint (which keeps the
         // input position and its attributes exact) wins the tie.
         let mut consider = |p: Vec3| {
-            let raw = normalise(q.eval(p - oy) - own);
+            let raw = normalise(q.eval(p - oy) - own + self.uv_error(x, y, p));
             if raw < best.1 * (1.0 - 1e-4) - PLACEMENT_TIE {
                 best = (p, raw);
             }
@@ -337,6 +350,47 @@ impl Engine {
             }
         }
         best
+    }
+
+    /// The texture part of collapsing x onto y with the kept vertex at `p`: for each copy
+    /// of x on the edge's triangles, its [`UvQuadric`] at `p` with the UV of y's copy in
+    /// the same triangle — the UV x's corners take — and, if `p` is not y's position (a
+    /// full collapse), what y's copies add by moving there. 0 unless attribute-aware.
+    fn uv_error(&self, x: u32, y: u32, p: Vec3) -> f32 {
+        if self.uv_quadric.is_empty() {
+            return 0.0;
+        }
+        let ca = &self.topo.corner_attribute;
+        let (ox, oy, py) = (
+            self.origin[x as usize],
+            self.origin[y as usize],
+            self.position[y as usize],
+        );
+        let mut seen = [NONE; 4];
+        let mut error = 0.0;
+        for &e in self.fans.of(x) {
+            let Some((a, b)) = live(&self.vertex_remap, e) else {
+                continue;
+            };
+            if a != y && b != y {
+                continue;
+            }
+            let (c1, c2) = Topology::others(e.corner);
+            let (xc, yc) = (ca[e.corner as usize], ca[if a == y { c1 } else { c2 }]);
+            // A copy of x meets the edge in one or two triangles; count it once.
+            match seen.iter().position(|&s| s == xc || s == NONE) {
+                Some(k) if seen[k] == xc => continue,
+                Some(k) => seen[k] = xc,
+                None => {}
+            }
+            let (xc, yc) = (xc as usize, yc as usize);
+            error += self.uv_quadric[xc].eval(p - ox, self.uv[yc] - self.uv[xc]);
+            if p != py {
+                let qy = &self.uv_quadric[yc];
+                error += qy.eval(p - oy, Vec2::ZERO) - qy.eval(py - oy, Vec2::ZERO);
+            }
+        }
+        error
     }
 
     /// Cost of collapsing x onto y: (key, raw cost). The key ranks the collapse: the
@@ -402,7 +456,7 @@ impl Engine {
             let sum = if self.optimal {
                 self.placement(x, y).1
             } else {
-                q.eval(py - ox)
+                q.eval(py - ox) + self.uv_error(x, y, py)
             };
             if sum <= best_sum {
                 let length = px.distance_squared(py);
@@ -412,7 +466,8 @@ impl Engine {
             }
         };
         let fan = self.fans.of(x);
-        if flags & BORDER == 0 && !self.optimal && fan.len() <= LANES {
+        if flags & BORDER == 0 && !self.optimal && self.uv_quadric.is_empty() && fan.len() <= LANES
+        {
             // Most fans: all candidates evaluated at once, then picked in fan order as
             // `consider` would.
             let (mut dx, mut dy, mut dz) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
@@ -706,8 +761,16 @@ impl Engine {
         }
         self.max_cost_done = self.max_cost_done.max(raw);
         self.max_key_done = self.max_key_done.max(key);
-        let qw = self.quadric[w as usize].moved(self.origin[u as usize] - self.origin[w as usize]);
+        let t = self.origin[u as usize] - self.origin[w as usize];
+        let qw = self.quadric[w as usize].moved(t);
         self.quadric[u as usize].add(&qw);
+        if !self.uv_quadric.is_empty() {
+            for &(from, to) in &self.map {
+                let (from, to) = (from as usize, to as usize);
+                let moved = self.uv_quadric[from].moved(t, self.uv[to] - self.uv[from]);
+                self.uv_quadric[to].add(&moved);
+            }
+        }
         self.flags[u as usize] |= self.flags[w as usize];
         let u_moved = self.position[u as usize] != self.placed;
         self.position[u as usize] = self.placed;
@@ -1096,6 +1159,30 @@ impl Engine {
             stop,
         }
     }
+}
+
+/// The texture-coordinate quadric of every attribute copy: each face's UV gradients,
+/// weighted like its plane (√(2 · area)) times `uv_weight`, in each corner's frame. Empty
+/// when the weight is 0 or the mesh has no UVs.
+fn uv_quadrics(topo: &Topology, uvs: Option<&[Vec2]>, uv_weight: f32) -> Vec<UvQuadric> {
+    let Some(uvs) = uvs.filter(|_| uv_weight > 0.0) else {
+        return Vec::new();
+    };
+    let mut quadric = vec![UvQuadric::default(); uvs.len()];
+    for t in 0..topo.triangle_count() {
+        let corners = &topo.corner_attribute[3 * t..3 * t + 3];
+        let p = [0, 1, 2].map(|k| topo.position[topo.corner_vertex[3 * t + k] as usize]);
+        let uv = [0, 1, 2].map(|k| uvs[corners[k] as usize]);
+        let Some(g) = uv_gradients(p, uv) else {
+            continue;
+        };
+        let weight = face_normal(topo, t).length().sqrt() * f64::from(uv_weight);
+        let q = UvQuadric::from_gradients(g, weight);
+        for &a in corners {
+            quadric[a as usize].add(&q);
+        }
+    }
+    quadric
 }
 
 /// Records in `stale` that x's neighbour `removed` became `kept` (see

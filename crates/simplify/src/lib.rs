@@ -113,6 +113,13 @@ pub struct SimplifyOptions {
     /// texture layout may tear; for meshes that are nearly all seams (per-face UVs or
     /// normals), which otherwise cannot simplify at all.
     pub keep_seams: bool,
+    /// Attribute-aware cost (the paper's future work, Garland & Heckbert 1998): how much
+    /// a collapse's texture slide counts against its geometric error. 0 (the default)
+    /// ranks collapses by geometry alone; with `w` > 0 a collapse that would move the UVs
+    /// under a vertex by d (as a fraction of the texture) costs as much as moving the
+    /// vertex by √w · d of the bbox diagonal, so textured models keep their layout where
+    /// it is stretched or curved. Needs UVs; ignored without them.
+    pub uv_weight: f32,
 }
 
 impl Default for SimplifyOptions {
@@ -123,6 +130,7 @@ impl Default for SimplifyOptions {
             feature_weight: DEFAULT_FEATURE_WEIGHT,
             crease_angle_deg: DEFAULT_CREASE_ANGLE_DEG,
             keep_seams: true,
+            uv_weight: 0.0,
         }
     }
 }
@@ -231,6 +239,12 @@ fn run(
         "a finite number ≥ 1",
     )?;
     check(
+        "UV weight",
+        options.uv_weight,
+        options.uv_weight >= 0.0 && options.uv_weight.is_finite(),
+        "a finite number ≥ 0",
+    )?;
+    check(
         "crease angle",
         options.crease_angle_deg,
         (0.0..=180.0).contains(&options.crease_angle_deg),
@@ -265,9 +279,11 @@ fn run(
         feature_weight: options.feature_weight,
         crease_cos: f64::from(options.crease_angle_deg).to_radians().cos(),
         keep_seams: options.keep_seams,
+        uv_weight: options.uv_weight,
         record,
     };
-    let mut outcome = collapse::Engine::new(topology, &settings).run(&settings);
+    let mut outcome =
+        collapse::Engine::new(topology, mesh.uvs.as_deref(), &settings).run(&settings);
 
     let topo = &outcome.topology;
     let (mut simplified, used) = assemble(

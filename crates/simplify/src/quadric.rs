@@ -23,7 +23,7 @@
 
 use std::cmp::Ordering;
 
-use meshwalk_geom::{DVec3, Vec3};
+use meshwalk_geom::{DVec3, Vec2, Vec3};
 
 /// Points [`Quadric::eval_lanes`] evaluates at once: eight f32 lanes, two SSE registers.
 pub(crate) const LANES: usize = 8;
@@ -196,6 +196,124 @@ impl Quadric {
     }
 }
 
+/// The texture-coordinate error of one attribute copy of a vertex (Garland & Heckbert
+/// 1998, "Simplifying surfaces with color and texture using quadric error metrics", in
+/// the gradient form meshoptimizer uses): over each face the UV is an affine function of
+/// position, uv(p) = G p + d, and a copy standing at p with UV s has error
+/// Σ_f w_f |G_f p + d_f − s|² — how far the texture would slide there. Kept, like
+/// [`Quadric`], in a frame of its own: positions from the vertex's input position and
+/// UVs from the copy's own UV, so that every face it starts with has d = 0.
+///
+/// Stored: A = Σ w Σ_k g_k g_kᵀ (both UV components' gradients g_k), b = Σ w Σ_k d_k g_k,
+/// e_k = Σ w g_k, c = Σ w Σ_k d_k², f_k = Σ w d_k and Σ w, so that
+/// error(p, s) = pᵀAp + 2 b·p − 2 Σ_k s_k e_k·p + c − 2 Σ_k s_k f_k + Σw |s|².
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct UvQuadric {
+    a: [f32; 6],
+    b: [f32; 3],
+    e: [[f32; 3]; 2],
+    c: f32,
+    f: [f32; 2],
+    weight: f32,
+}
+
+impl UvQuadric {
+    /// `weight` times the error of a face whose UV components have gradients `g`, in the
+    /// frame of one of its corners (which the face's UV function passes through).
+    pub(crate) fn from_gradients(g: [DVec3; 2], weight: f64) -> UvQuadric {
+        let a = |i: usize, j: usize| (weight * (g[0][i] * g[0][j] + g[1][i] * g[1][j])) as f32;
+        UvQuadric {
+            a: [a(0, 0), a(1, 1), a(2, 2), a(0, 1), a(0, 2), a(1, 2)],
+            b: [0.0; 3],
+            e: g.map(|g| (g * weight).as_vec3().to_array()),
+            c: 0.0,
+            f: [0.0; 2],
+            weight: weight as f32,
+        }
+    }
+
+    pub(crate) fn add(&mut self, other: &UvQuadric) {
+        for (x, y) in self.a.iter_mut().zip(other.a) {
+            *x += y;
+        }
+        for (x, y) in self.b.iter_mut().zip(other.b) {
+            *x += y;
+        }
+        for (e, o) in self.e.iter_mut().zip(other.e) {
+            for (x, y) in e.iter_mut().zip(o) {
+                *x += y;
+            }
+        }
+        self.c += other.c;
+        self.f[0] += other.f[0];
+        self.f[1] += other.f[1];
+        self.weight += other.weight;
+    }
+
+    fn a_times(&self, p: Vec3) -> Vec3 {
+        let [a00, a11, a22, a01, a02, a12] = self.a;
+        Vec3::new(
+            a00 * p.x + a01 * p.y + a02 * p.z,
+            a01 * p.x + a11 * p.y + a12 * p.z,
+            a02 * p.x + a12 * p.y + a22 * p.z,
+        )
+    }
+
+    /// The error of standing at `p` with UV `s` (both in this quadric's frame),
+    /// unclamped.
+    fn raw(&self, p: Vec3, s: Vec2) -> f32 {
+        let [e0, e1] = self.e.map(Vec3::from_array);
+        p.dot(self.a_times(p)) + 2.0 * Vec3::from_array(self.b).dot(p)
+            - 2.0 * (s.x * e0.dot(p) + s.y * e1.dot(p))
+            + self.c
+            - 2.0 * (s.x * self.f[0] + s.y * self.f[1])
+            + self.weight * s.length_squared()
+    }
+
+    /// [`UvQuadric::raw`] clamped at 0 (rounding can take a true 0 below).
+    pub(crate) fn eval(&self, p: Vec3, s: Vec2) -> f32 {
+        self.raw(p, s).max(0.0)
+    }
+
+    /// The same quadric in the frame whose origin is at position `t` and UV `sigma` in
+    /// this one's: each face's offset d becomes d + g·t − σ, so A and e stay,
+    /// b' = b + A t − Σ σ_k e_k, f'_k = f_k + e_k·t − σ_k Σw and c' = error(t, σ).
+    pub(crate) fn moved(&self, t: Vec3, sigma: Vec2) -> UvQuadric {
+        let [e0, e1] = self.e.map(Vec3::from_array);
+        let b = Vec3::from_array(self.b) + self.a_times(t) - e0 * sigma.x - e1 * sigma.y;
+        UvQuadric {
+            b: b.to_array(),
+            c: self.raw(t, sigma),
+            f: [
+                self.f[0] + e0.dot(t) - sigma.x * self.weight,
+                self.f[1] + e1.dot(t) - sigma.y * self.weight,
+            ],
+            ..*self
+        }
+    }
+}
+
+/// The gradients of a face's two UV components over its plane (each the vector g in the
+/// plane with g·(P1 − P0) = Δ₁ and g·(P2 − P0) = Δ₂), or `None` for a degenerate face.
+pub(crate) fn uv_gradients(p: [DVec3; 3], uv: [Vec2; 3]) -> Option<[DVec3; 2]> {
+    let (e1, e2) = (p[1] - p[0], p[2] - p[0]);
+    let (e11, e12, e22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+    let det = e11 * e22 - e12 * e12;
+    // Zero area (or NaN): no plane to spread the UVs over.
+    if det.partial_cmp(&(1e-30 * e11 * e22)) != Some(Ordering::Greater) {
+        return None;
+    }
+    let gradient = |k: usize| {
+        let d1 = f64::from(uv[1][k] - uv[0][k]);
+        let d2 = f64::from(uv[2][k] - uv[0][k]);
+        let alpha = (d1 * e22 - d2 * e12) / det;
+        let beta = (d2 * e11 - d1 * e12) / det;
+        e1 * alpha + e2 * beta
+    };
+    let g = [gradient(0), gradient(1)];
+    g.iter().all(|g| g.is_finite()).then_some(g)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -226,6 +344,37 @@ mod tests {
                 "{here} vs {there}"
             );
         }
+    }
+
+    /// A face whose UV is u = x, v = 2y: standing off the UV the face predicts costs the
+    /// squared difference, and a moved quadric measures the same from its new origin.
+    #[test]
+    fn a_uv_quadric_measures_how_far_the_texture_slides() {
+        let p = [DVec3::ZERO, DVec3::X, DVec3::Y];
+        let uv = [Vec2::ZERO, Vec2::new(1.0, 0.0), Vec2::new(0.0, 2.0)];
+        let g = uv_gradients(p, uv).unwrap();
+        assert!((g[0] - DVec3::X).length() < 1e-12 && (g[1] - DVec3::Y * 2.0).length() < 1e-12);
+        let q = UvQuadric::from_gradients(g, 1.5);
+        // At (0.5, 0.25) the face says UV (0.5, 0.5); (0.5, 0.5) there costs nothing.
+        assert!(q.eval(Vec3::new(0.5, 0.25, 0.0), Vec2::new(0.5, 0.5)) < 1e-6);
+        let off = q.eval(Vec3::new(0.5, 0.25, 0.0), Vec2::new(0.8, 0.1));
+        assert!((off - 1.5 * (0.09 + 0.16)).abs() < 1e-5, "{off}");
+        let (t, sigma) = (Vec3::new(0.25, -0.5, 0.1), Vec2::new(0.3, -0.2));
+        let moved = q.moved(t, sigma);
+        for (at, s) in [
+            (Vec3::ZERO, Vec2::ZERO),
+            (Vec3::new(0.1, 0.2, 0.3), Vec2::new(0.4, -0.1)),
+        ] {
+            let (here, there) = (moved.eval(at, s), q.eval(at + t, s + sigma));
+            assert!(
+                (here - there).abs() <= 1e-5 * there.max(1.0),
+                "{here} vs {there}"
+            );
+        }
+        assert_eq!(
+            uv_gradients([DVec3::ZERO, DVec3::X, DVec3::X * 2.0], uv),
+            None
+        );
     }
 
     #[test]

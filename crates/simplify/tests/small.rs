@@ -613,3 +613,56 @@ fn a_progressive_mesh_with_seams_and_materials_rebuilds_exactly() {
     let splits = check_progressive(&mesh, Target::Triangles(4));
     assert!(splits > 10, "{splits}");
 }
+
+/// The largest UV error of a simplified flat grid in the z = 0 plane: at every input
+/// vertex, the UV the simplified triangle over it interpolates against the input's.
+fn worst_uv_slide(input: &IndexedMesh, simplified: &IndexedMesh) -> f32 {
+    let uvs = simplified.uvs.as_ref().expect("UVs kept");
+    let mut worst = 0.0f32;
+    for (p, uv) in input.positions.iter().zip(input.uvs.as_ref().expect("UVs")) {
+        let found = simplified.triangles().find_map(|t| {
+            let [a, b, c] = t.map(|i| simplified.positions[i as usize]);
+            // Barycentrics of p in the triangle's xy projection.
+            let det = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+            let u = ((p.x - a.x) * (c.y - a.y) - (c.x - a.x) * (p.y - a.y)) / det;
+            let v = ((b.x - a.x) * (p.y - a.y) - (p.x - a.x) * (b.y - a.y)) / det;
+            let inside = -1e-5..=1.0 + 1e-5;
+            (inside.contains(&u) && inside.contains(&v) && inside.contains(&(u + v))).then(|| {
+                let [ua, ub, uc] = t.map(|i| uvs[i as usize]);
+                ua + (ub - ua) * u + (uc - ua) * v
+            })
+        });
+        worst = worst.max((found.expect("the grid stays covered") - *uv).length());
+    }
+    worst
+}
+
+/// A flat grid whose texture is stretched along x (u = x², v = y): geometry alone has no
+/// reason to keep any inner vertex, so the texture slides; the attribute-aware cost keeps
+/// the columns the stretch needs, and the texture stays within a fraction of that.
+#[test]
+fn the_uv_weight_keeps_a_stretched_texture_in_place() {
+    let mut mesh = one_material(grid(16, 16));
+    mesh.uvs = Some(
+        mesh.positions
+            .iter()
+            .map(|p| Vec2::new((p.x / 16.0).powi(2), p.y / 16.0))
+            .collect(),
+    );
+    let slide = |uv_weight: f32| {
+        let options = SimplifyOptions {
+            target: Target::Ratio(0.25),
+            uv_weight,
+            ..SimplifyOptions::default()
+        };
+        let result = simplify(&mesh, &options).unwrap();
+        assert!(result.target_reached);
+        worst_uv_slide(&mesh, &result.mesh)
+    };
+    let (geometric, aware) = (slide(0.0), slide(1.0));
+    eprintln!("UV slide {aware} with the weight, {geometric} without");
+    assert!(
+        aware < 0.5 * geometric,
+        "UV slide {aware} with the weight, {geometric} without"
+    );
+}
