@@ -393,6 +393,18 @@ impl Engine {
         error
     }
 
+    /// [`Engine::uv_error`]'s term for the triangle of fan entry `e` of x, whose next
+    /// corner is y, with x (origin `ox`) moved onto y at `py`.
+    #[inline]
+    fn uv_error_in(&self, e: FanEntry, ox: Vec3, py: Vec3) -> f32 {
+        let ca = &self.topo.corner_attribute;
+        let (xc, yc) = (
+            ca[e.corner as usize] as usize,
+            ca[Topology::others(e.corner).0] as usize,
+        );
+        self.uv_quadric[xc].eval(py - ox, self.uv[yc] - self.uv[xc])
+    }
+
     /// Cost of collapsing x onto y: (key, raw cost). The key ranks the collapse: the
     /// raw cost (a weighted *mean* squared distance) times w_x^(1 − α) — the added
     /// error over w_x^α rather than w_x — and times the feature weight when x is a
@@ -451,12 +463,13 @@ impl Engine {
         let q = &self.quadric[x as usize];
         let (px, ox) = (self.position[x as usize], self.origin[x as usize]);
         let (mut best, mut best_sum, mut best_length) = (NONE, f32::INFINITY, f32::INFINITY);
-        let mut consider = |y: u32| {
+        // `uv`: the texture term when the caller has it at hand.
+        let mut consider = |y: u32, uv: Option<f32>| {
             let py = self.position[y as usize];
             let sum = if self.optimal {
                 self.placement(x, y).1
             } else {
-                q.eval(py - ox) + self.uv_error(x, y, py)
+                q.eval(py - ox) + uv.unwrap_or_else(|| self.uv_error(x, y, py))
             };
             if sum <= best_sum {
                 let length = px.distance_squared(py);
@@ -485,8 +498,13 @@ impl Engine {
                 }
             }
         } else if flags & BORDER == 0 {
+            // A vertex on no feature edge has one attribute copy, so the one triangle
+            // where y follows x gives the texture term (as `uv_error` would find it).
+            let single_copy = flags & FEATURE == 0 && !self.uv_quadric.is_empty();
             for e in fan {
-                consider(e.next);
+                let uv =
+                    single_copy.then(|| self.uv_error_in(*e, ox, self.position[e.next as usize]));
+                consider(e.next, uv);
             }
         } else {
             // A border vertex slides only along its boundary (meshoptimizer's rule),
@@ -499,7 +517,7 @@ impl Engine {
             neighbours.sort_unstable();
             for run in neighbours.chunk_by(|a, b| a == b) {
                 if run.len() != 2 {
-                    consider(run[0]);
+                    consider(run[0], None);
                 }
             }
         }
