@@ -51,7 +51,7 @@ pub struct SimplifyArgs {
     /// a vertex by d (a fraction of the texture) costs as much as moving the vertex by
     /// √W·d of the bounding-box diagonal. On spot at 25 %, 0.1 cuts the mean texture
     /// slide by 30 % for 9 % more mean geometric error (crates/simplify/BENCHMARKS.md),
-    /// and takes about twice as long. Models without UVs ignore it.
+    /// and takes about 1.7 times as long. Models without UVs ignore it.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub uv_weight: f32,
     /// Let collapses tear UV and normal seams: where a model's faces share positions but
