@@ -488,10 +488,10 @@ impl Progressive {
 /// other options apply to every level.
 ///
 /// In each [`Simplified`]: `mesh` is the level, `vertex_origin` and `source_triangle`
-/// name vertices and triangles of the *original* `mesh`, `error` is the sum of the chain's step errors up to this level,
-/// each rescaled to the original's bbox diagonal (a bound-like figure, not a
-/// measurement: use [`compare`] against the original for that), and `target_reached` /
-/// `stop` are this level's own.
+/// name vertices and triangles of the *original* `mesh`, `error` is the sum of the
+/// chain's step errors up to this level, each rescaled to the original's bbox diagonal
+/// (a bound-like figure, not a measurement: use [`compare`] against the original for
+/// that), and `target_reached` / `stop` are this level's own.
 pub fn lod_chain(
     mesh: &IndexedMesh,
     ratios: &[f32],

@@ -18,8 +18,7 @@
 //! *that*. Merging a quadric into another vertex's moves it into that frame
 //! ([`Quadric::moved`]), exactly: the translated quadric's constant term is the first
 //! one's error at the new origin, which the collapse had just ranked. Half the bytes of
-//! f64 is what makes the passes fast: the quadrics of a 35k-vertex model then stay in the
-//! L2 cache with the fans and positions.
+//! f64 (44 a vertex): what a city-block scene's millions of vertices hold in memory.
 
 use std::cmp::Ordering;
 
