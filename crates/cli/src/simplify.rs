@@ -54,6 +54,12 @@ pub struct SimplifyArgs {
     /// and takes about 1.7 times as long. Models without UVs ignore it.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub uv_weight: f32,
+    /// The strictest orientation test: every face a collapse changes must face the way
+    /// the original face nearest to it does, which also catches faces that span a fold
+    /// or a thin part (an ear, a leg) and would show their back. About 3–4 times slower,
+    /// and on such models it may stop short of low targets rather than break the rule.
+    #[arg(long)]
+    pub strict_orientation: bool,
     /// Let collapses tear UV and normal seams: where a model's faces share positions but
     /// not UVs or normals everywhere (flat-shaded or per-face UV exports), kept seams
     /// leave nothing to collapse. The surface stays closed; the texture layout and the
@@ -156,6 +162,7 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
             },
             keep_seams: !args.tear_seams,
             uv_weight: args.uv_weight,
+            strict_orientation: args.strict_orientation,
         };
         bar.set_message(object.name.clone());
         let input_triangles = object.mesh.triangle_count() as u64;

@@ -285,6 +285,30 @@ fn simplify_weighs_the_texture_when_asked() {
 }
 
 #[test]
+fn simplify_keeps_every_face_facing_its_nearest_original_when_strict() {
+    let Some(cow) = shared("models/cow.obj") else {
+        return;
+    };
+    let dir = TempDir::new("strict");
+    let out = dir.join("cow.glb");
+    let output = meshwalk(&[
+        "simplify",
+        &cow,
+        &out,
+        "--ratio",
+        "0.1",
+        "--strict-orientation",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(
+        stderr(&output).contains("5804 → 580 triangles"),
+        "{}",
+        stderr(&output)
+    );
+    assert_eq!(triangles_in(&out), 580);
+}
+
+#[test]
 fn simplify_rejects_rising_levels() {
     let output = meshwalk(&["simplify", CAMPUS, "x.glb", "--lods", "0.5,0.6"]);
     assert_eq!(output.status.code(), Some(1));

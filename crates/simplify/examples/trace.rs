@@ -37,6 +37,7 @@ fn main() {
             meshwalk_simplify::Placement::Endpoint
         },
         uv_weight: env("UVW", 0.0),
+        strict_orientation: std::env::var_os("NEAREST").is_some(),
         ..SimplifyOptions::default()
     };
     if std::env::var_os("QUALITY").is_some() {

@@ -35,6 +35,7 @@ use std::collections::BinaryHeap;
 
 use meshwalk_geom::{DVec3, Vec2, Vec3};
 
+use crate::bvh::{Bvh, Near};
 use crate::classify::{classify, face_normal, BORDER, FEATURE, LOCKED};
 use crate::quadric::{uv_gradients, Quadric, UvQuadric, LANES};
 use crate::weld::{FanEntry, Fans, Topology, NONE};
@@ -88,6 +89,8 @@ pub(crate) struct Settings {
     pub(crate) keep_seams: bool,
     /// Weight of the texture-coordinate error against the geometric one (0: off).
     pub(crate) uv_weight: f32,
+    /// Whether every changed face must also face the way the input's nearest face does.
+    pub(crate) strict_orientation: bool,
     /// Whether to log every collapse for a progressive mesh.
     pub(crate) record: bool,
 }
@@ -190,6 +193,8 @@ pub(crate) struct Engine {
     /// empty unless the cost is attribute-aware.
     uv: Vec<Vec2>,
     uv_quadric: Vec<UvQuadric>,
+    /// The input's faces, for [`Settings::strict_orientation`].
+    input_faces: Option<InputFaces>,
     /// Where the collapse that the last successful [`Engine::valid`] checked puts u.
     placed: Vec3,
     /// Scratch for [`Engine::valid`]: the triangles on the edge.
@@ -279,6 +284,7 @@ impl Engine {
             max_key_done: 0.0,
             keep_seams: settings.keep_seams,
             uv_quadric: uv_quadrics(&topo, uvs, settings.uv_weight),
+            input_faces: settings.strict_orientation.then(|| InputFaces::new(&topo)),
             uv: if settings.uv_weight > 0.0 {
                 uvs.map_or_else(Vec::new, <[Vec2]>::to_vec)
             } else {
@@ -723,10 +729,16 @@ impl Engine {
             position,
             source_normal,
             keep_seams,
+            input_faces,
             ..
         } = self;
         let ca = &topo.corner_attribute[..];
         let (pw, pu) = (position[w as usize], position[u as usize]);
+        let mut faces_input = |pa: Vec3, pb: Vec3| {
+            input_faces
+                .as_mut()
+                .is_none_or(|input| input.agrees(p, pa, pb))
+        };
         for &(c, a, b) in w_fan.iter() {
             // Every copy of w must move with a copy of u, or its chart would tear —
             // unless tearing was allowed, and the copy takes the first shared one's.
@@ -748,7 +760,10 @@ impl Engine {
                 return false;
             }
             let (pa, pb) = (position[a as usize], position[b as usize]);
-            if flips(pw, p, pa, pb) || turns_away(source_normal[(c / 3) as usize], p, pa, pb) {
+            if flips(pw, p, pa, pb)
+                || turns_away(source_normal[(c / 3) as usize], p, pa, pb)
+                || !faces_input(pa, pb)
+            {
                 return false;
             }
         }
@@ -764,6 +779,7 @@ impl Engine {
                 let (pa, pb) = (position[a as usize], position[b as usize]);
                 if flips(pu, p, pa, pb)
                     || turns_away(source_normal[(e.corner / 3) as usize], p, pa, pb)
+                    || !faces_input(pa, pb)
                 {
                     return false;
                 }
@@ -1176,6 +1192,57 @@ impl Engine {
             max_cost: self.max_cost_done,
             stop,
         }
+    }
+}
+
+/// The input's faces in the working frame, for the strictest orientation test: a face
+/// must have a positive dot product with the input face nearest to its centroid (of the
+/// faces tied for nearest, the one it agrees with best — a centroid over a crease or a
+/// corner is as near to the faces on every side of it).
+struct InputFaces {
+    bvh: Bvh,
+    normals: Vec<DVec3>,
+    near: Vec<Near>,
+}
+
+/// Input faces within this distance (a fraction of the bbox diagonal: the working
+/// frame's unit) of the nearest count as tied for nearest: far above rounding, far below
+/// any feature.
+const NEAREST_TIE: f64 = 1e-6;
+
+/// The smallest dot product of unit normals [`InputFaces::agrees`] accepts: a hair above
+/// 0, so that a face the f32 working positions put just past 90° from its nearest input
+/// face, and the input's own coordinates just short of it, cannot slip through.
+const NEAREST_AGREEMENT: f64 = 1e-3;
+
+impl InputFaces {
+    fn new(topo: &Topology) -> InputFaces {
+        let corners: Vec<[DVec3; 3]> = topo
+            .corner_vertex
+            .chunks_exact(3)
+            .map(|t| [t[0], t[1], t[2]].map(|v| topo.position[v as usize]))
+            .collect();
+        let normals = (0..topo.triangle_count())
+            .map(|t| face_normal(topo, t).normalize_or_zero())
+            .collect();
+        InputFaces {
+            bvh: Bvh::new(corners),
+            normals,
+            near: Vec::new(),
+        }
+    }
+
+    /// Whether the face (p, pa, pb) faces the way the input's nearest face does.
+    fn agrees(&mut self, p: Vec3, pa: Vec3, pb: Vec3) -> bool {
+        let [p, pa, pb] = [p, pa, pb].map(Vec3::as_dvec3);
+        let Some(normal) = (pa - p).cross(pb - p).try_normalize() else {
+            return false;
+        };
+        self.bvh
+            .nearest((p + pa + pb) / 3.0, |_| NEAREST_TIE, &mut self.near);
+        self.near
+            .iter()
+            .any(|n| normal.dot(self.normals[n.triangle as usize]) > NEAREST_AGREEMENT)
     }
 }
 

@@ -120,6 +120,13 @@ pub struct SimplifyOptions {
     /// vertex by √w · d of the bbox diagonal, so textured models keep their layout where
     /// it is stretched or curved. Needs UVs; ignored without them.
     pub uv_weight: f32,
+    /// The strictest orientation test: every face a collapse changes must face the way
+    /// the input face nearest to its centroid does (dot product of their normals > 0),
+    /// not only the way its own input face did. Catches faces that span a fold or a thin
+    /// part (an ear, a leg, a teapot's knob) and would show their back; costs a search of
+    /// the input for every changed face (several times slower), and on such models stops
+    /// short of low targets rather than break the rule.
+    pub strict_orientation: bool,
 }
 
 impl Default for SimplifyOptions {
@@ -131,6 +138,7 @@ impl Default for SimplifyOptions {
             crease_angle_deg: DEFAULT_CREASE_ANGLE_DEG,
             keep_seams: true,
             uv_weight: 0.0,
+            strict_orientation: false,
         }
     }
 }
@@ -280,6 +288,7 @@ fn run(
         crease_cos: f64::from(options.crease_angle_deg).to_radians().cos(),
         keep_seams: options.keep_seams,
         uv_weight: options.uv_weight,
+        strict_orientation: options.strict_orientation,
         record,
     };
     let mut outcome =

@@ -7,11 +7,13 @@
 //!   and a second test with the face's input, so that a face turning a little at each
 //!   of many collapses cannot end up backwards;
 //! - the criterion, each output triangle's normal against the normal of the
-//!   original triangle nearest to its centroid (dot > 0), is measured and held to the
-//!   counts in [`NEAREST_FACE_AWAY`]: it is *not yet met* everywhere. The faces that
-//!   still fail face their own input's way but span a fold or a thin part (a cow's ear,
-//!   the teapot's knob, a beetle's leg) so that their centroid lies nearer the surface on
-//!   the other side; meshoptimizer, printed alongside, fails it on the same models.
+//!   original triangle nearest to its centroid (dot > 0), holds on every case with
+//!   `SimplifyOptions::strict_orientation`, which tests it for every face a collapse
+//!   changes. By default (3–4 times faster) it is held to the counts in
+//!   [`NEAREST_FACE_AWAY`]: the faces that fail face their own input's way but span a
+//!   fold or a thin part (a cow's ear, the teapot's knob, a beetle's leg) so that their
+//!   centroid lies nearer the surface on the other side; meshoptimizer, printed
+//!   alongside, fails it on the same models.
 
 mod common;
 
@@ -152,7 +154,10 @@ fn meshopt_result(mesh: &IndexedMesh, triangles: usize) -> IndexedMesh {
     }
 }
 
-fn check(placement: Placement) {
+/// Checks every shared model at every ratio with `placement`; with
+/// `strict_orientation` on, no face may point away from the nearest original face at
+/// all, whatever [`NEAREST_FACE_AWAY`] records.
+fn check(placement: Placement, strict_orientation: bool) {
     let mut failures = Vec::new();
     let mut cases = 0;
     for name in MODELS {
@@ -160,7 +165,7 @@ fn check(placement: Placement) {
         let index = Nearest::new(&mesh);
         let allowed = NEAREST_FACE_AWAY
             .iter()
-            .find(|&&(model, p, _)| model == name && p == placement)
+            .find(|&&(model, p, _)| model == name && p == placement && !strict_orientation)
             .map_or([0; 3], |&(_, _, counts)| counts);
         for (ratio, allowed) in RATIOS.into_iter().zip(allowed) {
             let options = SimplifyOptions {
@@ -169,6 +174,7 @@ fn check(placement: Placement) {
                 // Otherwise an all-seams model keeps every face and the test is empty
                 // (models.rs checks that it does).
                 keep_seams: all_seams(name).is_none(),
+                strict_orientation,
                 ..SimplifyOptions::default()
             };
             let result = simplify(&mesh, &options).unwrap();
@@ -182,9 +188,14 @@ fn check(placement: Placement) {
             );
             cases += 1;
             let case = format!(
-                "{name} {} % {}",
+                "{name} {} % {}{}",
                 (ratio * 100.0).round(),
-                format!("{placement:?}").to_lowercase()
+                format!("{placement:?}").to_lowercase(),
+                if strict_orientation {
+                    format!(", strict orientation, stopped {:?}", result.stop)
+                } else {
+                    String::new()
+                }
             );
             eprintln!(
                 "{case:>28}: {:>5} faces, {} zero-area, {} turned, {} away from the nearest (allowed {allowed}; meshopt {} of {}), worst dot {:+.3} at triangle {}, {} decided by a tie",
@@ -232,12 +243,22 @@ fn check(placement: Placement) {
 
 #[test]
 fn no_face_turns_from_its_input_nor_beyond_the_recorded_nearest_face_counts_endpoint() {
-    check(Placement::Endpoint);
+    check(Placement::Endpoint, false);
 }
 
 #[test]
 fn no_face_turns_from_its_input_nor_beyond_the_recorded_nearest_face_counts_optimal() {
-    check(Placement::Optimal);
+    check(Placement::Optimal, false);
+}
+
+#[test]
+fn with_strict_orientation_no_face_points_away_from_the_nearest_original_face_endpoint() {
+    check(Placement::Endpoint, true);
+}
+
+#[test]
+fn with_strict_orientation_no_face_points_away_from_the_nearest_original_face_optimal() {
+    check(Placement::Optimal, true);
 }
 
 /// The index finds what a search of every face finds: the same smallest distance and
