@@ -7,7 +7,8 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use meshwalk_mesh::Scene;
 use meshwalk_simplify::{
-    simplify, Placement, SimplifyOptions, Target, DEFAULT_CREASE_ANGLE_DEG, DEFAULT_FEATURE_WEIGHT,
+    simplify, Placement, SimplifyError, SimplifyOptions, Target, DEFAULT_CREASE_ANGLE_DEG,
+    DEFAULT_FEATURE_WEIGHT,
 };
 
 use crate::load_args::LoadArgs;
@@ -166,8 +167,15 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
         };
         bar.set_message(object.name.clone());
         let input_triangles = object.mesh.triangle_count() as u64;
-        let simplified = simplify(&object.mesh, &options)
-            .map_err(|e| anyhow::anyhow!("object `{}`: {e}", object.name))?;
+        let simplified = simplify(&object.mesh, &options).map_err(|e| match e {
+            // A bad option is the command line's fault, not the object's.
+            SimplifyError::InvalidOption {
+                name,
+                value,
+                expected,
+            } => anyhow::anyhow!("{} is {value}, expected {expected}", flag(name)),
+            e => anyhow::anyhow!("object `{}`: {e}", object.name),
+        })?;
         if scene_diagonal > 0.0 {
             let object_diagonal = object.mesh.aabb().diagonal();
             worst_error = worst_error.max(simplified.error * object_diagonal / scene_diagonal);
@@ -197,6 +205,14 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
         );
     }
     Ok(result)
+}
+
+/// The command-line flag behind a [`SimplifyError::InvalidOption`]'s name.
+fn flag(option: &str) -> String {
+    match option {
+        "LOD ratio" => "--lods".into(),
+        name => format!("--{}", name.to_lowercase().replace(' ', "-")),
+    }
 }
 
 /// A bar over the input's triangles, drawn only on a terminal and only once the work

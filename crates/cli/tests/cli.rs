@@ -281,7 +281,7 @@ fn simplify_weighs_the_texture_when_asked() {
     assert_eq!(output.status.code(), Some(1));
     let message = stderr(&output);
     assert_eq!(message.lines().count(), 1, "{message}");
-    assert!(message.contains("UV weight is -1"), "{message}");
+    assert!(message.contains("--uv-weight is -1"), "{message}");
 }
 
 #[test]
