@@ -7,8 +7,8 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use meshwalk_mesh::Scene;
 use meshwalk_simplify::{
-    simplify, Placement, SimplifyError, SimplifyOptions, Target, DEFAULT_CREASE_ANGLE_DEG,
-    DEFAULT_FEATURE_WEIGHT,
+    simplify_with_progress, Placement, SimplifyError, SimplifyOptions, Target,
+    DEFAULT_CREASE_ANGLE_DEG, DEFAULT_FEATURE_WEIGHT,
 };
 
 use crate::load_args::LoadArgs;
@@ -166,16 +166,21 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
             strict_orientation: args.strict_orientation,
         };
         bar.set_message(object.name.clone());
-        let input_triangles = object.mesh.triangle_count() as u64;
-        let simplified = simplify(&object.mesh, &options).map_err(|e| match e {
-            // A bad option is the command line's fault, not the object's.
-            SimplifyError::InvalidOption {
-                name,
-                value,
-                expected,
-            } => anyhow::anyhow!("{} is {value}, expected {expected}", flag(name)),
-            e => anyhow::anyhow!("object `{}`: {e}", object.name),
-        })?;
+        let (before, triangles) = (bar.position(), object.mesh.triangle_count() as u64);
+        // Within an object the simplifier reports its passes, so one huge scan moves too.
+        let mut progress = |fraction: f32| {
+            bar.set_position(before + (f64::from(fraction) * triangles as f64) as u64);
+        };
+        let simplified =
+            simplify_with_progress(&object.mesh, &options, &mut progress).map_err(|e| match e {
+                // A bad option is the command line's fault, not the object's.
+                SimplifyError::InvalidOption {
+                    name,
+                    value,
+                    expected,
+                } => anyhow::anyhow!("{} is {value}, expected {expected}", flag(name)),
+                e => anyhow::anyhow!("object `{}`: {e}", object.name),
+            })?;
         if scene_diagonal > 0.0 {
             let object_diagonal = object.mesh.aabb().diagonal();
             worst_error = worst_error.max(simplified.error * object_diagonal / scene_diagonal);
@@ -184,7 +189,7 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
             short_of_target.push(object.name.clone());
         }
         object.mesh = simplified.mesh;
-        bar.inc(input_triangles);
+        bar.set_position(before + triangles);
     }
     bar.finish_and_clear();
     eprintln!(

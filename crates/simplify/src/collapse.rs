@@ -1047,7 +1047,13 @@ impl Engine {
     }
 
     /// Collapses until the target is met, the error bound is hit or nothing may collapse.
-    pub(crate) fn run(mut self, settings: &Settings) -> Outcome {
+    /// `progress` hears, after every pass, the fraction of the triangles to remove that
+    /// are gone.
+    pub(crate) fn run(mut self, settings: &Settings, progress: &mut dyn FnMut(f32)) -> Outcome {
+        let input_triangles = self.live_triangles;
+        let to_remove = input_triangles
+            .saturating_sub(settings.target_triangles)
+            .max(1);
         let max_key = settings.max_cost * self.feature_weight.max(1.0);
         let n = self.topo.position.len() as u32;
         let mut first_pass = true;
@@ -1161,6 +1167,7 @@ impl Engine {
                     self.refused[x as usize] = true;
                 }
             }
+            progress(((input_triangles - self.live_triangles) as f32 / to_remove as f32).min(1.0));
             let done = start_triangles != self.live_triangles;
             self.end_pass();
             if !done && !relaxed {

@@ -228,7 +228,18 @@ pub fn simplify(
     mesh: &IndexedMesh,
     options: &SimplifyOptions,
 ) -> Result<Simplified, SimplifyError> {
-    run(mesh, options, false).map(|(simplified, _, _)| simplified)
+    simplify_with_progress(mesh, options, &mut |_| {})
+}
+
+/// [`simplify`], telling `progress` after every pass how far it has come: the fraction
+/// (0..=1) of the triangles to remove that are gone (for [`Target::MaxError`], of all
+/// the triangles). For a progress bar over a large mesh; the result is the same.
+pub fn simplify_with_progress(
+    mesh: &IndexedMesh,
+    options: &SimplifyOptions,
+    progress: &mut dyn FnMut(f32),
+) -> Result<Simplified, SimplifyError> {
+    run(mesh, options, false, progress).map(|(simplified, _, _)| simplified)
 }
 
 /// The live triangles of a run: (input triangle, its three input vertices).
@@ -238,6 +249,7 @@ fn run(
     mesh: &IndexedMesh,
     options: &SimplifyOptions,
     record: bool,
+    progress: &mut dyn FnMut(f32),
 ) -> Result<(Simplified, Vec<collapse::Undo>, Triangles), SimplifyError> {
     mesh.validate()?;
     check(
@@ -292,7 +304,7 @@ fn run(
         record,
     };
     let mut outcome =
-        collapse::Engine::new(topology, mesh.uvs.as_deref(), &settings).run(&settings);
+        collapse::Engine::new(topology, mesh.uvs.as_deref(), &settings).run(&settings, progress);
 
     let topo = &outcome.topology;
     let (mut simplified, used) = assemble(
@@ -442,7 +454,7 @@ pub fn progressive(
         placement: Placement::Endpoint,
         ..*options
     };
-    let (base, mut log, base_triangles) = run(mesh, &options, true)?;
+    let (base, mut log, base_triangles) = run(mesh, &options, true, &mut |_| {})?;
     log.reverse();
     Ok(Progressive {
         base,

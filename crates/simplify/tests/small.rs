@@ -666,3 +666,22 @@ fn the_uv_weight_keeps_a_stretched_texture_in_place() {
         "UV slide {aware} with the weight, {geometric} without"
     );
 }
+
+/// Progress rises pass by pass to 1 when the target is met, and watching it changes
+/// nothing.
+#[test]
+fn progress_rises_to_one_and_changes_nothing() {
+    let mesh = sphere(24, 48);
+    let options = SimplifyOptions {
+        target: Target::Ratio(0.1),
+        ..SimplifyOptions::default()
+    };
+    let mut seen = Vec::new();
+    let watched =
+        meshwalk_simplify::simplify_with_progress(&mesh, &options, &mut |f| seen.push(f)).unwrap();
+    assert_eq!(watched, simplify(&mesh, &options).unwrap());
+    assert!(seen.len() > 1, "{seen:?}");
+    assert!(seen.windows(2).all(|w| w[0] <= w[1]), "{seen:?}");
+    assert!(seen.iter().all(|f| (0.0..=1.0).contains(f)), "{seen:?}");
+    assert_eq!(seen.last(), Some(&1.0));
+}
