@@ -272,21 +272,21 @@ mod tests {
         DVec3::new(rng.unit(), rng.unit(), rng.unit()) * scale
     }
 
+    /// `count` triangles scattered over a 10-unit cube, each spanning up to `size`.
+    fn random_triangles(rng: &mut SplitMix, count: usize, size: f64) -> Vec<[DVec3; 3]> {
+        (0..count)
+            .map(|_| {
+                let a = random_point(rng, 10.0);
+                [a, a + random_point(rng, size), a + random_point(rng, size)]
+            })
+            .collect()
+    }
+
     #[test]
     fn closest_distance_matches_brute_force() {
         let mut rng = SplitMix(0x5eed);
         for round in 0..20 {
-            let count = 1 + round * 13;
-            let corners: Vec<[DVec3; 3]> = (0..count)
-                .map(|_| {
-                    let a = random_point(&mut rng, 10.0);
-                    [
-                        a,
-                        a + random_point(&mut rng, 2.0),
-                        a + random_point(&mut rng, 2.0),
-                    ]
-                })
-                .collect();
+            let corners = random_triangles(&mut rng, 1 + round * 13, 2.0);
             let mut bvh = Bvh::new(corners.clone());
             for _ in 0..200 {
                 let p = random_point(&mut rng, 12.0) - DVec3::ONE;
@@ -305,17 +305,7 @@ mod tests {
     fn nearest_matches_brute_force() {
         let mut rng = SplitMix(0xface);
         for round in 0..10 {
-            let count = 1 + round * 17;
-            let corners: Vec<[DVec3; 3]> = (0..count)
-                .map(|_| {
-                    let a = random_point(&mut rng, 10.0);
-                    [
-                        a,
-                        a + random_point(&mut rng, 3.0),
-                        a + random_point(&mut rng, 3.0),
-                    ]
-                })
-                .collect();
+            let corners = random_triangles(&mut rng, 1 + round * 17, 3.0);
             let mut bvh = Bvh::new(corners.clone());
             let mut near = Vec::new();
             // A wide slack, so that several triangles qualify.
