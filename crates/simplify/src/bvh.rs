@@ -315,7 +315,7 @@ mod tests {
                 let best = bvh.distance_squared(p);
                 assert_eq!(bvh.nearest(p, slack, &mut near), best);
                 let reach = (best.sqrt() + slack(best.sqrt())).powi(2);
-                let mut expected: Vec<u32> = (0..count as u32)
+                let mut expected: Vec<u32> = (0..corners.len() as u32)
                     .filter(|&t| {
                         let [a, b, c] = corners[t as usize];
                         point_triangle_distance_squared(p, a, b, c) <= reach
