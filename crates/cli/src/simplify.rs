@@ -220,8 +220,8 @@ fn flag(option: &str) -> String {
     }
 }
 
-/// A bar over the input's triangles, drawn only on a terminal and only once the work
-/// has taken long enough to be worth watching.
+/// A bar over the input's triangles, drawn only on a terminal (so logs and tests see
+/// just the summary).
 fn progress_bar(triangles: usize) -> ProgressBar {
     let target = if std::io::stderr().is_terminal() {
         ProgressDrawTarget::stderr()
