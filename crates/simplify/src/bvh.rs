@@ -113,6 +113,17 @@ impl Bvh {
     }
 
     /// The squared distance from `p` to the nearest triangle (∞ when there is none).
+    /// Pushes an inner node's two children, the nearer to `p` last so that it is
+    /// visited first.
+    fn push_children(&mut self, node: Node, p: DVec3) {
+        let (l, r) = (node.first, node.first + 1);
+        let dl = box_distance_squared(&self.nodes[l as usize], p);
+        let dr = box_distance_squared(&self.nodes[r as usize], p);
+        let (far, near) = if dl < dr { (r, l) } else { (l, r) };
+        self.stack.push(far);
+        self.stack.push(near);
+    }
+
     pub(crate) fn distance_squared(&mut self, p: DVec3) -> f64 {
         let mut best = f64::INFINITY;
         if self.nodes.is_empty() {
@@ -132,17 +143,7 @@ impl Bvh {
                     best = best.min(point_triangle_distance_squared(p, a, b, c));
                 }
             } else {
-                let (l, r) = (node.first, node.first + 1);
-                let dl = box_distance_squared(&self.nodes[l as usize], p);
-                let dr = box_distance_squared(&self.nodes[r as usize], p);
-                // Popped last is visited first: push the farther child first.
-                if dl < dr {
-                    self.stack.push(r);
-                    self.stack.push(l);
-                } else {
-                    self.stack.push(l);
-                    self.stack.push(r);
-                }
+                self.push_children(node, p);
             }
         }
         best
@@ -194,16 +195,7 @@ impl Bvh {
                     }
                 }
             } else {
-                let (l, r) = (node.first, node.first + 1);
-                let dl = box_distance_squared(&self.nodes[l as usize], p);
-                let dr = box_distance_squared(&self.nodes[r as usize], p);
-                if dl < dr {
-                    self.stack.push(r);
-                    self.stack.push(l);
-                } else {
-                    self.stack.push(l);
-                    self.stack.push(r);
-                }
+                self.push_children(node, p);
             }
         }
         // Triangles kept before the nearest one was found may lie beyond the final reach.
