@@ -81,10 +81,11 @@ fn main() {
             &meshwalk_simplify::CompareOptions::default(),
         );
         println!(
-            "{name} {ratio}: hausdorff {:.4} % (a→b {:.4}, b→a {:.4}) mean {:.4} % | meshopt {:.4} % (a→b {:.4}, b→a {:.4}) mean {:.4} % | {}",
+            "{name} {ratio}: hausdorff {:.4} % (a→b {:.4}, b→a {:.4}, reported {:.4}) mean {:.4} % | meshopt {:.4} % (a→b {:.4}, b→a {:.4}) mean {:.4} % | {}",
             q.hausdorff * 100.0,
             q.a_to_b.max * 100.0,
             q.b_to_a.max * 100.0,
+            result.error * 100.0,
             q.mean * 100.0,
             t.hausdorff * 100.0,
             t.a_to_b.max * 100.0,

@@ -9,17 +9,21 @@
 //!    its weight (one quadric evaluation per directed edge). The target's own error
 //!    Q_y(p_y) is not a cost of this collapse — it was paid when y's earlier collapses
 //!    were ranked — and counting it again made every collapse onto a vertex that had
-//!    already absorbed others look dear (meshoptimizer ranks the same way). A border
-//!    vertex may only slide along its boundary; a vertex where boundaries meet or end
-//!    does not move at all (see `classify`);
+//!    already absorbed others look dear (meshoptimizer ranks the same way). The winner
+//!    costs at least its *lift*, the squared distance from x to the planes of the faces
+//!    it makes (see [`Engine::lift_of`]): the quadric alone lets a tip be cut off. A
+//!    border vertex may only slide along its boundary; a vertex where boundaries meet or
+//!    end does not move at all (see `classify`);
 //! 3. sorts the proposals by cost (radix sort on the f32 bits: exact order up to f32,
 //!    ties in vertex order — deterministic);
 //! 4. applies them cheapest first. A collapse *locks* both its endpoints for the rest of
 //!    the pass, so each vertex moves or receives at most once, and the cost of every
-//!    proposal whose endpoints are both unlocked is still exact. Validity (link
-//!    condition, flips, orientation against the input, seams) is tested only for the
-//!    proposal about to be applied. A collapse rewrites w's corners to u's at once and
-//!    marks the triangles on the edge dead;
+//!    proposal whose endpoints are both unlocked is still exact — but for its lift,
+//!    which a neighbour's collapse can raise: validity (link condition, flips,
+//!    orientation against the input, seams) is tested only for the proposal about to be
+//!    applied, measuring the lift again, and one that grew is put back at its new
+//!    cost. A collapse rewrites w's corners to u's at once and marks the triangles on
+//!    the edge dead;
 //! 5. stops at the triangle target, the error bound, or when proposals get dearer than
 //!    the cost at which the pass would have met its goal (so that a pass does not run
 //!    far ahead of the greedy order).
@@ -48,6 +52,12 @@ const FLIP_COS: f32 = 0.25;
 /// Twice-area² below which a face counts as degenerate: an area of 1e-14 of the squared
 /// bbox diagonal, far below anything a viewer resolves and above f32 rounding of it.
 const DEGENERATE_AREA2: f32 = 1e-28;
+
+/// A face no higher over its longest edge than this many f32 ulps of the input's largest
+/// coordinate counts as degenerate too: the output keeps the input's f32 coordinates,
+/// whose rounding can flatten such a face to zero area (a CAD model far from its origin
+/// had one).
+const DEGENERATE_HEIGHT_ULPS: f32 = 4.0;
 
 /// Constraint-plane weight per unit edge length: boundaries 10, seams and material
 /// edges 0.5 on each of their two sides (meshoptimizer's factors). An open border is the
@@ -135,11 +145,6 @@ const NO_PROPOSAL: Proposal = Proposal {
     to: NONE,
 };
 
-/// [`Engine::stale`]: the cached proposal is current.
-const FRESH: u32 = NONE;
-/// [`Engine::stale`]: the cached proposal must be made anew.
-const STALE: u32 = NONE - 1;
-
 pub(crate) struct Engine {
     topo: Topology,
     fans: Fans,
@@ -161,15 +166,13 @@ pub(crate) struct Engine {
     /// Vertices whose every collapse was refused; they propose nothing until a collapse
     /// changes their neighbourhood (or a relaxed pass looks at everything once more).
     refused: Vec<bool>,
-    /// Each vertex's proposal as last computed ([`NO_PROPOSAL`] for none), and what a
-    /// collapse has since changed of what it depends on: nothing ([`FRESH`]), only a new
-    /// neighbour — the vertex named, which a neighbour of the removed vertex gains — or
-    /// more ([`STALE`]: its quadric, its flags, its cached target or a neighbour's
-    /// position). Only those vertices propose anew at a pass start, and one that only
-    /// gained a neighbour weighs just that one against its cached proposal, so the
-    /// passes after the first touch only the neighbourhoods the previous pass changed.
+    /// Each vertex's proposal as last computed ([`NO_PROPOSAL`] for none), and whether a
+    /// collapse has since changed what it depends on: the vertex's quadric, its flags or
+    /// its faces (a neighbour replaced or moved), and with them its lift. Only stale
+    /// vertices propose anew at a pass start, so the passes after the first touch only
+    /// the neighbourhoods the previous pass changed.
     cached: Vec<Proposal>,
-    stale: Vec<u32>,
+    stale: Vec<bool>,
     live_triangles: usize,
     mark: Vec<u32>,
     stamp: u32,
@@ -197,6 +200,11 @@ pub(crate) struct Engine {
     input_faces: Option<InputFaces>,
     /// Where the collapse that the last successful [`Engine::valid`] checked puts u.
     placed: Vec3,
+    /// Squared distance from the removed vertex to the farthest of the faces that the
+    /// collapse last checked by [`Engine::valid`] makes.
+    lift: f32,
+    /// Squared height below which a face is degenerate (see [`DEGENERATE_HEIGHT_ULPS`]).
+    min_height2: f32,
     /// Scratch for [`Engine::valid`]: the triangles on the edge.
     edge_triangles: Vec<u32>,
     /// Scratch for [`Engine::valid`]: w's live triangles off the edge, as (corner, the
@@ -270,7 +278,7 @@ impl Engine {
             locked: vec![false; n],
             refused: vec![false; n],
             cached: vec![NO_PROPOSAL; n],
-            stale: vec![STALE; n],
+            stale: vec![true; n],
             live_triangles: topo.triangle_count(),
             mark: vec![0; n],
             stamp: 0,
@@ -292,8 +300,10 @@ impl Engine {
             },
             optimal: settings.optimal,
             placed: Vec3::ZERO,
+            lift: 0.0,
             w_fan: Vec::with_capacity(32),
             edge_triangles: Vec::with_capacity(4),
+            min_height2: min_height2(&topo),
             record: settings.record,
             log: Vec::new(),
             topo,
@@ -434,6 +444,59 @@ impl Engine {
         (self.key(x, raw), raw)
     }
 
+    /// The lift of collapsing x onto y with the kept vertex at `p`: the squared distance
+    /// from x to the farthest plane of the faces the collapse makes of x's faces off the
+    /// edge. The quadric measures the other way round — how far `p` lies from x's planes
+    /// — and at a tip or a thin ridge that is small while the tip itself is cut off: the
+    /// faces of a sharp cone nearly contain a point down its side. The lift is the height
+    /// of what the collapse cuts off, and a collapse costs at least that much. Measured
+    /// with `compare` on nine shared models at 50, 25 and 10 % (geometric mean of our
+    /// Hausdorff over meshoptimizer's): 0.754 without, 0.673 with it (0.858 → 0.736 on
+    /// the benchmark's ten cells). The nearest plane instead of the farthest, or the
+    /// distance to the nearest new triangle, did worse on seven and nine of the ten.
+    ///
+    /// Only at a pass start, where every fan entry is live and unremapped.
+    fn lift_of(&self, x: u32, y: u32, p: Vec3) -> f32 {
+        let position = &self.position[..];
+        let px = position[x as usize];
+        let mut lift = 0.0f32;
+        debug_assert!(self.collapsed.is_empty());
+        for &e in self.fans.of(x) {
+            if e.next != y && e.prev != y {
+                let (pa, pb) = (position[e.next as usize], position[e.prev as usize]);
+                lift = lift.max(height2((pa - p).cross(pb - p), px - p));
+            }
+        }
+        lift
+    }
+
+    /// The raw cost `raw` of collapsing x onto y at `p` with the collapse's lift
+    /// counted (see [`Engine::with_lift`]).
+    fn lifted(&self, x: u32, y: u32, p: Vec3, raw: f32) -> f32 {
+        let mut lift = self.lift_of(x, y, p);
+        if p != self.position[y as usize] {
+            // A full collapse moves y too, and lifts y off the faces it makes of its own.
+            lift = lift.max(self.lift_of(y, x, p));
+        }
+        self.with_lift(x, y, p, raw, lift)
+    }
+
+    /// The raw cost `raw` of collapsing x onto y at `p` with its lift counted: the
+    /// geometric part is at least `lift`, and the texture part adds to it.
+    fn with_lift(&self, x: u32, y: u32, p: Vec3, raw: f32, lift: f32) -> f32 {
+        let weight = self.quadric[x as usize].weight;
+        let uv = if self.uv_quadric.is_empty() || weight <= 0.0 {
+            0.0
+        } else {
+            self.uv_error(x, y, p) / weight
+        };
+        if lift <= raw - uv {
+            raw
+        } else {
+            lift + uv
+        }
+    }
+
     /// The key of a collapse of x with raw cost `raw` (see [`Engine::cost`]).
     #[inline]
     fn key(&self, x: u32, raw: f32) -> f32 {
@@ -544,6 +607,12 @@ impl Engine {
         } else {
             0.0
         };
+        let placed = if self.optimal {
+            self.placement(x, best).0
+        } else {
+            self.position[best as usize]
+        };
+        let raw = self.lifted(x, best, placed, raw);
         let key = self.key(x, raw);
         key.is_finite().then_some(Proposal {
             key,
@@ -555,32 +624,8 @@ impl Engine {
 
     /// Brings x's cached proposal up to date (see [`Engine::stale`]).
     fn refresh(&mut self, x: u32) {
-        let gained = self.stale[x as usize];
-        if gained == FRESH {
-            return;
-        }
-        self.stale[x as usize] = FRESH;
-        let cached = self.cached[x as usize];
-        // A border vertex's candidates depend on which of its edges are boundary edges,
-        // which the collapse may have changed; it looks at all of them again.
-        if gained == STALE || self.flags[x as usize] & (BORDER | LOCKED) != 0 {
+        if std::mem::take(&mut self.stale[x as usize]) {
             self.cached[x as usize] = self.propose(x).unwrap_or(NO_PROPOSAL);
-            return;
-        }
-        let (key, raw) = self.cost(x, gained);
-        let better = raw < cached.raw
-            || (raw == cached.raw && cached.to != NONE && {
-                let px = self.position[x as usize];
-                px.distance_squared(self.position[gained as usize])
-                    < px.distance_squared(self.position[cached.to as usize])
-            });
-        if better && key.is_finite() {
-            self.cached[x as usize] = Proposal {
-                key,
-                raw,
-                from: x,
-                to: gained,
-            };
         }
     }
 
@@ -730,10 +775,13 @@ impl Engine {
             source_normal,
             keep_seams,
             input_faces,
+            min_height2,
             ..
         } = self;
+        let min_height2 = *min_height2;
         let ca = &topo.corner_attribute[..];
         let (pw, pu) = (position[w as usize], position[u as usize]);
+        let mut lift = 0.0f32;
         let mut faces_input = |pa: Vec3, pb: Vec3| {
             input_faces
                 .as_mut()
@@ -760,12 +808,13 @@ impl Engine {
                 return false;
             }
             let (pa, pb) = (position[a as usize], position[b as usize]);
-            if flips(pw, p, pa, pb)
-                || turns_away(source_normal[(c / 3) as usize], p, pa, pb)
-                || !faces_input(pa, pb)
-            {
+            let Some(normal) = moved_face(pw, p, pa, pb, min_height2) else {
+                return false;
+            };
+            if turns_away(source_normal[(c / 3) as usize], normal) || !faces_input(pa, pb) {
                 return false;
             }
+            lift = lift.max(height2(normal, pw - p));
         }
         // A full collapse moves u too: its triangles off the edge must not flip either.
         if p != pu {
@@ -777,14 +826,18 @@ impl Engine {
                     continue;
                 }
                 let (pa, pb) = (position[a as usize], position[b as usize]);
-                if flips(pu, p, pa, pb)
-                    || turns_away(source_normal[(e.corner / 3) as usize], p, pa, pb)
+                let Some(normal) = moved_face(pu, p, pa, pb, min_height2) else {
+                    return false;
+                };
+                if turns_away(source_normal[(e.corner / 3) as usize], normal)
                     || !faces_input(pa, pb)
                 {
                     return false;
                 }
+                lift = lift.max(height2(normal, pu - p));
             }
         }
+        self.lift = lift;
         true
     }
 
@@ -844,10 +897,10 @@ impl Engine {
     }
 
     /// Updates what the collapse of w onto u changed for other proposals: u's quadric,
-    /// the neighbourhoods of w's neighbours (w became u) and, if u moved, the candidates
-    /// of u's neighbours. A neighbour of u alone that stays keeps its proposal: its
-    /// quadric, its candidates and their positions are as they were (half the
-    /// re-proposals of marking every neighbour). Every neighbour may have become free to
+    /// the faces of w's neighbours (w became u) and, if u moved, those of u's
+    /// neighbours. A neighbour of u alone that stays keeps its proposal: its quadric, its
+    /// candidates and its faces are as they were (half the re-proposals of marking every
+    /// neighbour). Every neighbour may have become free to
     /// collapse, so none stays refused. Before `vertex_remap` maps w to u.
     fn mark_changed(&mut self, w: u32, u: u32, u_moved: bool) {
         let Engine {
@@ -856,16 +909,15 @@ impl Engine {
             w_fan,
             refused,
             stale,
-            cached,
             ..
         } = self;
         refused[u as usize] = false;
-        stale[u as usize] = STALE;
-        stale[w as usize] = STALE;
+        stale[u as usize] = true;
+        stale[w as usize] = true;
         for &(_, a, b) in w_fan.iter() {
             for y in [a, b] {
                 refused[y as usize] = false;
-                neighbour_replaced(stale, cached, y, w, u);
+                stale[y as usize] = true;
             }
         }
         for &e in fans.of(u) {
@@ -873,10 +925,8 @@ impl Engine {
             let on_edge = a == w || b == w;
             for y in [a, b] {
                 refused[y as usize] = false;
-                if u_moved {
-                    stale[y as usize] = STALE;
-                } else if on_edge && y != w {
-                    neighbour_replaced(stale, cached, y, w, u);
+                if u_moved || on_edge {
+                    stale[y as usize] = true;
                 }
             }
         }
@@ -950,7 +1000,9 @@ impl Engine {
             let (k, _, y, raw) = self.alternatives[i];
             if k <= key {
                 if let Some(shared) = self.valid(x, y) {
-                    self.collapse(x, y, k, raw, shared);
+                    if !self.defer_if_lifted(x, y, k, raw) {
+                        self.collapse(x, y, k, raw, shared);
+                    }
                     return true;
                 }
             } else {
@@ -961,6 +1013,30 @@ impl Engine {
             }
         }
         false
+    }
+
+    /// Puts off the collapse of x onto y that [`Engine::valid`] just accepted if its lift
+    /// (measured there, on the faces as they are now) exceeds its raw cost: the
+    /// neighbourhood changed since x proposed it. It is re-ranked at the cost of its lift
+    /// (and x's cached proposal with it), so a collapse never goes ahead of its turn.
+    fn defer_if_lifted(&mut self, x: u32, y: u32, key: f32, raw: f32) -> bool {
+        let lifted = self.with_lift(x, y, self.placed, raw, self.lift);
+        if lifted <= raw {
+            return false;
+        }
+        let k = self.key(x, lifted);
+        if k <= key {
+            return false;
+        }
+        self.deferred
+            .push(Reverse((k.to_bits(), x, y, lifted.to_bits())));
+        self.cached[x as usize] = Proposal {
+            key: k,
+            raw: lifted,
+            from: x,
+            to: y,
+        };
+        true
     }
 
     /// Sorts `proposals` by key, ties in vertex order (the order they were gathered in):
@@ -1150,7 +1226,9 @@ impl Engine {
                 if raw > settings.max_cost {
                     bound_hit = true;
                 } else if let Some(shared) = self.valid(x, y) {
-                    self.collapse(x, y, key, raw, shared);
+                    if !self.defer_if_lifted(x, y, key, raw) {
+                        self.collapse(x, y, key, raw, shared);
+                    }
                     continue;
                 } else {
                     invalid = true;
@@ -1277,25 +1355,26 @@ fn uv_quadrics(topo: &Topology, uvs: Option<&[Vec2]>, uv_weight: f32) -> Vec<UvQ
     quadric
 }
 
-/// Records in `stale` that x's neighbour `removed` became `kept` (see
-/// [`Engine::stale`]).
+/// Squared height over a plane with (scaled) normal `normal` of the point `offset` from
+/// a point of the plane; 0 if the normal is zero.
 #[inline]
-fn neighbour_replaced(stale: &mut [u32], cached: &[Proposal], x: u32, removed: u32, kept: u32) {
-    let s = &mut stale[x as usize];
-    *s = if cached[x as usize].to == removed || (*s != FRESH && *s != kept) {
-        STALE
+fn height2(normal: Vec3, offset: Vec3) -> f32 {
+    let l = normal.length_squared();
+    if l > 0.0 {
+        let d = normal.dot(offset);
+        d * d / l
     } else {
-        kept
-    };
+        0.0
+    }
 }
 
-/// Whether the triangle (p, pa, pb) faces away from `source`, its input triangle's
-/// normal. [`flips`] compares each collapse with the step before, so a face could turn
-/// by nearly its limit at every step and end up facing backwards (the shared models had
-/// such faces after five collapses).
+/// Whether a face with (scaled) normal `normal` faces away from `source`, its input
+/// triangle's normal. [`moved_face`] compares each collapse with the step before, so a
+/// face could turn by nearly its limit at every step and end up facing backwards (the
+/// shared models had such faces after five collapses).
 #[inline]
-fn turns_away(source: Vec3, p: Vec3, pa: Vec3, pb: Vec3) -> bool {
-    (pa - p).cross(pb - p).dot(source) < 0.0
+fn turns_away(source: Vec3, normal: Vec3) -> bool {
+    normal.dot(source) < 0.0
 }
 
 /// The current other two vertices of a fan entry's triangle, through `remap`, or `None`
@@ -1307,19 +1386,40 @@ fn live(remap: &[u32], e: FanEntry) -> Option<(u32, u32)> {
     (a != b).then_some((a, b))
 }
 
-/// Whether moving corner w of triangle (w, a, b) to u turns its normal by more than
-/// acos([`FLIP_COS`]) or makes it degenerate. A face that was already degenerate has no
-/// orientation to keep; it only must not stay degenerate.
-#[inline]
-fn flips(pw: Vec3, pu: Vec3, pa: Vec3, pb: Vec3) -> bool {
+/// The (scaled) normal of triangle (w, a, b) once corner w moves to `p`, or `None` if the
+/// move turns it by more than acos([`FLIP_COS`]) or makes it degenerate: no area, or no
+/// higher over its longest edge than √`min_height2`. A face that was already degenerate
+/// has no orientation to keep; it only must not stay degenerate.
+#[inline(always)]
+fn moved_face(pw: Vec3, p: Vec3, pa: Vec3, pb: Vec3, min_height2: f32) -> Option<Vec3> {
+    let (ea, eb) = (pa - p, pb - p);
+    let after = ea.cross(eb);
+    let l1 = after.length_squared();
+    let longest = ea
+        .length_squared()
+        .max(eb.length_squared())
+        .max((pb - pa).length_squared());
+    if l1 <= DEGENERATE_AREA2 || l1 <= min_height2 * longest {
+        return None;
+    }
     let before = (pa - pw).cross(pb - pw);
-    let after = (pa - pu).cross(pb - pu);
-    let (l0, l1) = (before.length_squared(), after.length_squared());
-    if l1 <= DEGENERATE_AREA2 {
-        return true;
+    let l0 = before.length_squared();
+    let turns = l0 > DEGENERATE_AREA2 && before.dot(after) <= FLIP_COS * (l0 * l1).sqrt();
+    (!turns).then_some(after)
+}
+
+/// The squared [`DEGENERATE_HEIGHT_ULPS`] height in the working frame (a fraction of the
+/// bbox diagonal).
+fn min_height2(topo: &Topology) -> f32 {
+    let largest = topo
+        .position
+        .iter()
+        .map(|&p| (topo.centre + p * topo.diagonal).abs().max_element())
+        .fold(0.0, f64::max);
+    let height = f64::from(DEGENERATE_HEIGHT_ULPS * f32::EPSILON) * largest / topo.diagonal;
+    if height.is_finite() {
+        height.powi(2) as f32
+    } else {
+        0.0
     }
-    if l0 <= DEGENERATE_AREA2 {
-        return false;
-    }
-    before.dot(after) <= FLIP_COS * (l0 * l1).sqrt()
 }

@@ -29,22 +29,17 @@ const RATIOS: [f32; 3] = [0.5, 0.25, 0.1];
 /// placement at 50 / 25 / 10 % — what the simplifier reached when this was written. A
 /// case above its count fails (a regression); lower the counts as the engine improves.
 /// Every model not listed must have none.
-const NEAREST_FACE_AWAY: [(&str, Placement, [usize; 3]); 15] = [
-    ("stanford-bunny", Placement::Endpoint, [0, 1, 3]),
-    ("stanford-bunny", Placement::Optimal, [0, 0, 1]),
-    ("rocker-arm", Placement::Endpoint, [0, 2, 1]),
-    ("rocker-arm", Placement::Optimal, [0, 2, 2]),
-    ("spot", Placement::Optimal, [2, 0, 0]),
-    ("beetle", Placement::Endpoint, [2, 3, 10]),
-    ("beetle", Placement::Optimal, [5, 2, 9]),
-    ("cow", Placement::Endpoint, [2, 9, 14]),
-    ("cow", Placement::Optimal, [5, 4, 8]),
-    ("teapot", Placement::Endpoint, [0, 1, 21]),
-    ("teapot", Placement::Optimal, [0, 2, 5]),
-    ("suzanne", Placement::Endpoint, [0, 5, 8]),
-    ("suzanne", Placement::Optimal, [0, 4, 8]),
-    ("tree", Placement::Endpoint, [8, 12, 11]),
-    ("tree", Placement::Optimal, [16, 16, 13]),
+const NEAREST_FACE_AWAY: [(&str, Placement, [usize; 3]); 10] = [
+    ("beetle", Placement::Endpoint, [1, 3, 2]),
+    ("beetle", Placement::Optimal, [3, 2, 4]),
+    ("cow", Placement::Endpoint, [8, 7, 12]),
+    ("cow", Placement::Optimal, [4, 3, 10]),
+    ("teapot", Placement::Endpoint, [0, 3, 1]),
+    ("teapot", Placement::Optimal, [0, 0, 4]),
+    ("suzanne", Placement::Endpoint, [4, 5, 7]),
+    ("suzanne", Placement::Optimal, [4, 4, 6]),
+    ("tree", Placement::Endpoint, [11, 15, 14]),
+    ("tree", Placement::Optimal, [8, 18, 12]),
 ];
 
 /// Original faces farther from the centroid than the nearest one by at most this

@@ -5,7 +5,9 @@ mod common;
 
 use common::models::{all_seams, load, MODELS};
 use meshwalk_mesh::topology_stats;
-use meshwalk_simplify::{simplify, Placement, SimplifyOptions, Stop, Target};
+use meshwalk_simplify::{
+    compare, simplify, CompareOptions, Placement, SimplifyOptions, Stop, Target,
+};
 
 #[test]
 fn shared_models_reach_50_25_10_percent_validly() {
@@ -85,5 +87,41 @@ fn progressive_streams_rebuild_shared_models_exactly() {
             pm.splits.len(),
             mesh.triangle_count()
         );
+    }
+}
+
+/// The error a run reports is the error a user measures: `compare`'s Hausdorff distance
+/// of the result from the input is at most a quarter above `Simplified::error` with the
+/// default placement, so that `--max-error` means what it says. (Ranked by the quadric
+/// alone, which does not see a tip being cut off, it was up to 2.8 times the reported
+/// error.) A full collapse also drags along, unseen, what its moved vertex absorbed
+/// before; there the measured error reaches 1.6 times the reported one (cow, 25 %).
+#[test]
+fn the_reported_error_is_what_compare_measures() {
+    let sampling = CompareOptions {
+        area_samples: 20_000,
+        ..CompareOptions::default()
+    };
+    for name in MODELS {
+        let Some(mesh) = load(name) else { continue };
+        if all_seams(name).is_some() {
+            continue;
+        }
+        for (placement, most) in [(Placement::Endpoint, 1.25), (Placement::Optimal, 1.75)] {
+            for ratio in [0.25, 0.1] {
+                let options = SimplifyOptions {
+                    target: Target::Ratio(ratio),
+                    placement,
+                    ..SimplifyOptions::default()
+                };
+                let result = simplify(&mesh, &options).unwrap();
+                let measured = compare(&mesh, &result.mesh, &sampling).hausdorff;
+                assert!(
+                    measured <= most * result.error,
+                    "{name} at {ratio}, {placement:?}: reported {}, measured {measured}",
+                    result.error
+                );
+            }
+        }
     }
 }

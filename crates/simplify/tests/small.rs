@@ -685,3 +685,29 @@ fn progress_rises_to_one_and_changes_nothing() {
     assert!(seen.iter().all(|f| (0.0..=1.0).contains(f)), "{seen:?}");
     assert_eq!(seen.last(), Some(&1.0));
 }
+
+/// A collapse costs at least the height of what it cuts off, so an error bound keeps a
+/// spike taller than the bound. The spike's faces are nearly vertical and so nearly
+/// contain its base ring: by its quadric alone, moving the tip onto the ring costs a
+/// third of the spike's height (the tip went at an error of 0.22 of the diagonal).
+#[test]
+fn an_error_bound_keeps_a_spike_taller_than_the_bound() {
+    let mut mesh = grid(8, 8);
+    let tip = 4 * 9 + 4;
+    mesh.positions[tip].z = 10.0;
+    let diagonal = (mesh.aabb().max - mesh.aabb().min).length();
+    let result = run(&mesh, Target::MaxError(5.0 / diagonal));
+    assert!(
+        result.triangles < mesh.triangle_count() / 4,
+        "{}",
+        result.triangles
+    );
+    assert!(
+        origins(&result).contains(&(tip as u32)),
+        "the tip went at error {}",
+        result.error
+    );
+    // With a bound above its height the spike may go, and does.
+    let result = run(&mesh, Target::MaxError(11.0 / diagonal));
+    assert!(!origins(&result).contains(&(tip as u32)));
+}
