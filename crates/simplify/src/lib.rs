@@ -172,10 +172,13 @@ pub struct Simplified {
     /// Triangles in `mesh`.
     pub triangles: usize,
     /// The error reached, as a fraction of the input's bbox diagonal: the square root of
-    /// the largest quadric cost among the collapses done, where a cost is the
-    /// weighted mean squared distance from the kept position to the planes of the
-    /// faces merged into the vertex that moved (feature weight not applied). 0 when nothing
-    /// collapsed or everything collapsed within planes.
+    /// the largest cost among the collapses done, where a cost is the weighted mean
+    /// squared distance from the kept position to the planes of the faces merged into
+    /// the vertex that moved, or the squared distance from that vertex to the planes of
+    /// the faces the collapse makes if that is more (feature weight not applied). With
+    /// the default placement, `compare`'s Hausdorff distance on the shared models is at
+    /// most a quarter above it. 0 when nothing collapsed or everything collapsed within
+    /// planes.
     pub error: f32,
     /// Whether the target was met: the triangle count for [`Target::Ratio`] and
     /// [`Target::Triangles`]; always true for [`Target::MaxError`], whose bound holds.
