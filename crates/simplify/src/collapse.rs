@@ -200,8 +200,8 @@ pub(crate) struct Engine {
     input_faces: Option<InputFaces>,
     /// Where the collapse that the last successful [`Engine::valid`] checked puts u.
     placed: Vec3,
-    /// Squared distance from the removed vertex to the farthest of the faces that the
-    /// collapse last checked by [`Engine::valid`] makes.
+    /// The lift (see [`Engine::lift_of`]) of the collapse that the last successful
+    /// [`Engine::valid`] checked, on the faces as they are now.
     lift: f32,
     /// Squared height below which a face is degenerate (see [`DEGENERATE_HEIGHT_ULPS`]).
     min_height2: f32,
@@ -421,7 +421,8 @@ impl Engine {
         self.uv_quadric[xc].eval(py - ox, self.uv[yc] - self.uv[xc])
     }
 
-    /// Cost of collapsing x onto y: (key, raw cost). The key ranks the collapse: the
+    /// Cost of collapsing x onto y by its quadrics alone: (key, raw cost); the lift is
+    /// counted where the collapse is proposed or checked. The key ranks the collapse: the
     /// raw cost (a weighted *mean* squared distance) times w_x^(1 − α) — the added
     /// error over w_x^α rather than w_x — and times the feature weight when x is a
     /// feature vertex.
@@ -900,8 +901,8 @@ impl Engine {
     /// the faces of w's neighbours (w became u) and, if u moved, those of u's
     /// neighbours. A neighbour of u alone that stays keeps its proposal: its quadric, its
     /// candidates and its faces are as they were (half the re-proposals of marking every
-    /// neighbour). Every neighbour may have become free to
-    /// collapse, so none stays refused. Before `vertex_remap` maps w to u.
+    /// neighbour). Every neighbour may have become free to collapse, so none stays
+    /// refused. Before `vertex_remap` maps w to u.
     fn mark_changed(&mut self, w: u32, u: u32, u_moved: bool) {
         let Engine {
             fans,

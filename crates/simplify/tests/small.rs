@@ -689,7 +689,8 @@ fn progress_rises_to_one_and_changes_nothing() {
 /// A collapse costs at least the height of what it cuts off, so an error bound keeps a
 /// spike taller than the bound. The spike's faces are nearly vertical and so nearly
 /// contain its base ring: by its quadric alone, moving the tip onto the ring costs a
-/// third of the spike's height (the tip went at an error of 0.22 of the diagonal).
+/// third of the spike's height (ranked so, the tip went within this bound, at an error
+/// of 0.22 of the diagonal).
 #[test]
 fn an_error_bound_keeps_a_spike_taller_than_the_bound() {
     let mut mesh = grid(8, 8);
