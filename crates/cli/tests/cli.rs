@@ -262,7 +262,7 @@ fn simplify_weighs_the_texture_when_asked() {
         report["uv"]["reference_to_other"]["mean"].as_f64().unwrap()
     };
     let mut slides = Vec::new();
-    for weight in ["0", "0.1"] {
+    for weight in ["0", "0.3"] {
         let out = dir.join(&format!("spot-{weight}.glb"));
         let output = meshwalk(&[
             "simplify",
