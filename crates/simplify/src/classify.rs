@@ -145,6 +145,12 @@ pub(crate) fn classify(
         corners.load(fan);
         for (i, e) in fan.iter().enumerate() {
             let b = e.next;
+            // An edge with a twin half-edge b → a is decided from b's side when b is
+            // the smaller: a manifold edge there, and a non-manifold one gets the same
+            // flags from either side.
+            if a > b && fan.iter().any(|f| f.prev == b) {
+                continue;
+            }
             // Other triangles on a–b: those whose previous corner is b run b → a, as
             // consistent winding has it; those whose next corner is b (other than this
             // one) run a → b again. Counted first; the one other triangle is looked up
@@ -153,9 +159,6 @@ pub(crate) fn classify(
             let repeats = nexts - 1;
             let count = twins + repeats;
             let consistent = twins == 1 && repeats == 0;
-            if consistent && a > b {
-                continue;
-            }
             let c = e.corner;
             let t = (c / 3) as usize;
             let (c_b, _) = Topology::others(c);
