@@ -533,18 +533,23 @@ impl Engine {
         let q = &self.quadric[x as usize];
         let (px, ox) = (self.position[x as usize], self.origin[x as usize]);
         let (mut best, mut best_sum, mut best_length) = (NONE, f32::INFINITY, f32::INFINITY);
+        // Where the best collapse puts the kept vertex.
+        let mut placed = Vec3::ZERO;
         // `uv`: the texture term when the caller has it at hand.
         let mut consider = |y: u32, uv: Option<f32>| {
             let py = self.position[y as usize];
-            let sum = if self.optimal {
-                self.placement(x, y).1
+            let (p, sum) = if self.optimal {
+                self.placement(x, y)
             } else {
-                q.eval(py - ox) + uv.unwrap_or_else(|| self.uv_error(x, y, py))
+                (
+                    py,
+                    q.eval(py - ox) + uv.unwrap_or_else(|| self.uv_error(x, y, py)),
+                )
             };
             if sum <= best_sum {
                 let length = px.distance_squared(py);
                 if sum < best_sum || length < best_length {
-                    (best, best_sum, best_length) = (y, sum, length);
+                    (best, best_sum, best_length, placed) = (y, sum, length, p);
                 }
             }
         };
@@ -561,9 +566,10 @@ impl Engine {
             let sums = q.eval_lanes(&dx, &dy, &dz);
             for (e, &sum) in fan.iter().zip(&sums) {
                 if sum <= best_sum {
-                    let length = px.distance_squared(self.position[e.next as usize]);
+                    let py = self.position[e.next as usize];
+                    let length = px.distance_squared(py);
                     if sum < best_sum || length < best_length {
-                        (best, best_sum, best_length) = (e.next, sum, length);
+                        (best, best_sum, best_length, placed) = (e.next, sum, length, py);
                     }
                 }
             }
@@ -607,11 +613,6 @@ impl Engine {
             }
         } else {
             0.0
-        };
-        let placed = if self.optimal {
-            self.placement(x, best).0
-        } else {
-            self.position[best as usize]
         };
         let raw = self.lifted(x, best, placed, raw);
         let key = self.key(x, raw);
