@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use meshwalk_mesh::Scene;
 use meshwalk_simplify::{
     simplify_with_progress, Placement, SimplifyError, SimplifyOptions, Target,
-    DEFAULT_CREASE_ANGLE_DEG, DEFAULT_FEATURE_WEIGHT,
+    DEFAULT_CREASE_ANGLE_DEG, DEFAULT_FEATURE_WEIGHT, DEFAULT_INNER_FEATURE_WEIGHT,
 };
 
 use crate::load_args::LoadArgs;
@@ -35,10 +35,15 @@ pub struct SimplifyArgs {
     /// original's triangles, decreasing (e.g. 0.5,0.25,0.1).
     #[arg(long, group = "target", value_delimiter = ',')]
     pub lods: Option<Vec<f32>>,
-    /// The paper's W_a: how much costlier it is to collapse a feature edge (boundary,
-    /// crease, material border, UV or normal seam) than an ordinary one.
+    /// The paper's W_a: how much costlier it is to move a vertex of the outline (a
+    /// boundary or non-manifold edge) than an ordinary one.
     #[arg(long, default_value_t = DEFAULT_FEATURE_WEIGHT)]
     pub feature_weight: f32,
+    /// The same for a vertex on inner feature edges only: creases, material borders, UV
+    /// or normal seams. 1 by default: their face and constraint planes hold them already,
+    /// and weighing them too left the smooth parts coarser (crates/simplify/BENCHMARKS.md).
+    #[arg(long, default_value_t = DEFAULT_INNER_FEATURE_WEIGHT)]
+    pub inner_feature_weight: f32,
     /// Where a collapsed edge's vertex goes: onto one of its endpoints (half-edge
     /// collapse: the result keeps a subset of the original vertices, with their UVs and
     /// normals) or to the point of least quadric error (smaller error, new positions).
@@ -157,6 +162,7 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
         let options = SimplifyOptions {
             target: object_target,
             feature_weight: args.feature_weight,
+            inner_feature_weight: args.inner_feature_weight,
             crease_angle_deg: args.crease_angle,
             placement: match args.placement {
                 PlacementArg::Endpoint => Placement::Endpoint,

@@ -30,6 +30,7 @@ fn main() {
     let options = SimplifyOptions {
         target: Target::Ratio(ratio),
         feature_weight: env("FW", meshwalk_simplify::DEFAULT_FEATURE_WEIGHT),
+        inner_feature_weight: env("IFW", meshwalk_simplify::DEFAULT_INNER_FEATURE_WEIGHT),
         crease_angle_deg: env("CREASE", meshwalk_simplify::DEFAULT_CREASE_ANGLE_DEG),
         placement: if std::env::var("PLACEMENT").as_deref() == Ok("optimal") {
             meshwalk_simplify::Placement::Optimal

@@ -11,10 +11,12 @@
 //! | material      | its two triangles use different materials             | yes              |
 //! | seam          | its two triangles use different attribute copies      | yes              |
 //!
-//! A vertex on any feature edge is a *feature vertex*: moving it off its place moves the
-//! outline, so a collapse that moves it costs × the feature weight. A vertex on a boundary
-//! or non-manifold edge is also a *border vertex*, which the link condition needs (two
-//! border vertices joined by an interior edge would pinch the surface).
+//! A vertex on any feature edge is a *feature vertex*: it stays on its feature (full
+//! collapses leave it alone; its seams close). A vertex on a boundary or non-manifold edge
+//! is also a *border vertex*: it lies on the outline, the paper's contour, so a collapse
+//! that moves it costs × the feature weight W_a, and the link condition needs it (two
+//! border vertices joined by an interior edge would pinch the surface). The inner
+//! features have a weight of their own, 1 by default: their planes hold them already.
 //!
 //! Constraint planes (Garland–Heckbert 1997 §6) are the planes through a feature edge
 //! perpendicular to its face: without them a vertex may slide *across* a boundary at no

@@ -94,7 +94,10 @@ pub(crate) struct Settings {
     pub(crate) target_triangles: usize,
     /// Largest raw (unweighted) cost a collapse may have: squared relative error.
     pub(crate) max_cost: f32,
+    /// Cost multiplier for moving a vertex on an outline (border) edge.
     pub(crate) feature_weight: f32,
+    /// Cost multiplier for moving a vertex on inner feature edges only.
+    pub(crate) inner_feature_weight: f32,
     pub(crate) crease_cos: f64,
     pub(crate) keep_seams: bool,
     /// Weight of the texture-coordinate error against the geometric one (0: off).
@@ -187,6 +190,7 @@ pub(crate) struct Engine {
     /// Proposals put off within a pass: (key bits, from, to, raw bits).
     deferred: BinaryHeap<Reverse<(u32, u32, u32, u32)>>,
     feature_weight: f32,
+    inner_feature_weight: f32,
     max_cost_done: f32,
     max_key_done: f32,
     keep_seams: bool,
@@ -288,6 +292,7 @@ impl Engine {
             alternatives: Vec::with_capacity(32),
             deferred: BinaryHeap::new(),
             feature_weight: settings.feature_weight,
+            inner_feature_weight: settings.inner_feature_weight,
             max_cost_done: 0.0,
             max_key_done: 0.0,
             keep_seams: settings.keep_seams,
@@ -425,7 +430,8 @@ impl Engine {
     /// counted where the collapse is proposed or checked. The key ranks the collapse: the
     /// raw cost (a weighted *mean* squared distance) times w_x^(1 − α) — the added
     /// error over w_x^α rather than w_x — and times the feature weight when x is a
-    /// feature vertex.
+    /// border (outline) vertex, or the inner feature weight when x is on other feature
+    /// edges only.
     ///
     /// α, the power of the moved vertex's accumulated weight w_x that a collapse's added
     /// error is divided by to rank it: 3/4 for half-edge collapses, 1/2 for full ones
@@ -508,8 +514,11 @@ impl Engine {
             } else {
                 w.sqrt().sqrt()
             };
-        if self.flags[x as usize] & FEATURE != 0 {
+        let flags = self.flags[x as usize];
+        if flags & BORDER != 0 {
             key *= self.feature_weight;
+        } else if flags & FEATURE != 0 {
+            key *= self.inner_feature_weight;
         }
         if key.is_finite() {
             key
@@ -1132,7 +1141,7 @@ impl Engine {
         let to_remove = input_triangles
             .saturating_sub(settings.target_triangles)
             .max(1);
-        let max_key = settings.max_cost * self.feature_weight.max(1.0);
+        let max_key = settings.max_cost * self.feature_weight.max(self.inner_feature_weight);
         let n = self.topo.position.len() as u32;
         let mut first_pass = true;
         // A pass that did nothing is run once more *relaxed*: refused proposals try

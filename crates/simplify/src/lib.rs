@@ -56,14 +56,25 @@ use meshwalk_mesh::{IndexedMesh, MaterialRange, MeshError};
 /// their edges above 40°, mostly scanner noise, which a crease would only freeze.
 pub const DEFAULT_CREASE_ANGLE_DEG: f32 = 40.0;
 
-/// Default W_a (the paper's contour weight). A feature vertex moves only once the smooth
-/// regions around it cost three times as much. Measured by `compare` on the benchmark
-/// models at 25 % and 10 % (BENCHMARKS.md; geometric mean of our Hausdorff over
-/// meshoptimizer's): 10 spent so much of the triangle budget on seams and creases that
-/// the smooth parts went coarse (spot's and beetle's Hausdorff 1.3–1.5× that at 3); 1 and
-/// 1.5 lose fandisk's creases and spot's silhouette; 2 gives 0.81, 3 gives 0.79, 4 0.81,
-/// 5 0.84.
-pub const DEFAULT_FEATURE_WEIGHT: f32 = 3.0;
+/// Default W_a (the paper's contour weight), for collapses that move an outline vertex:
+/// one on a boundary or a non-manifold edge. Such a vertex moves only once the smooth
+/// regions around it cost six times as much. Measured by `compare` on eight shared
+/// models at 50, 25 and 10 % (geometric mean of our Hausdorff over meshoptimizer's,
+/// [`DEFAULT_INNER_FEATURE_WEIGHT`] 1): 0.665 at 2, 0.647 at 4 and 5, 0.644 at 6, 0.664
+/// at 8; the benchmark's ten cells are the same from 4 to 8 (0.661) and worse at 2
+/// (0.712).
+pub const DEFAULT_FEATURE_WEIGHT: f32 = 6.0;
+
+/// Default weight of the inner feature edges — creases, material borders, UV / normal
+/// seams — where [`DEFAULT_FEATURE_WEIGHT`] weighs the outline. 1: their cost is not
+/// multiplied. Such an edge is already held by planes: a crease by the faces on both
+/// sides, a seam or material border by its constraint planes; multiplying its cost as
+/// well spent the triangle budget there and left the smooth parts coarse. Measured as
+/// above, at an outline weight of 6: 0.644 at 1, 0.651 at 1.1, 0.649 at 1.25; with all
+/// features weighed 3 (the earlier default), 0.673. Fandisk, the CAD part with the
+/// creases, does better unweighted too (10 %: 0.036 % against 0.049 %), and spot, a
+/// textured model that is mostly seams, comes under meshoptimizer at 25 and 10 %.
+pub const DEFAULT_INNER_FEATURE_WEIGHT: f32 = 1.0;
 
 /// When to stop collapsing.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -101,9 +112,13 @@ pub struct SimplifyOptions {
     pub target: Target,
     /// Where the kept vertex goes.
     pub placement: Placement,
-    /// W_a ≥ 1: the cost multiplier for a collapse that moves a feature vertex (one on a
-    /// boundary, crease, material boundary or UV / normal seam).
+    /// W_a ≥ 1: the cost multiplier for a collapse that moves an outline vertex (one on
+    /// a boundary or a non-manifold edge: the paper's contour edges).
     pub feature_weight: f32,
+    /// ≥ 1: the cost multiplier for a collapse that moves a vertex on inner feature
+    /// edges only (creases, material borders, UV / normal seams); see
+    /// [`DEFAULT_INNER_FEATURE_WEIGHT`].
+    pub inner_feature_weight: f32,
     /// Edges whose faces meet at a dihedral angle above this (degrees, 0..=180) are
     /// creases.
     pub crease_angle_deg: f32,
@@ -135,6 +150,7 @@ impl Default for SimplifyOptions {
             target: Target::Ratio(0.5),
             placement: Placement::Endpoint,
             feature_weight: DEFAULT_FEATURE_WEIGHT,
+            inner_feature_weight: DEFAULT_INNER_FEATURE_WEIGHT,
             crease_angle_deg: DEFAULT_CREASE_ANGLE_DEG,
             keep_seams: true,
             uv_weight: 0.0,
@@ -262,6 +278,12 @@ fn run(
         "a finite number ≥ 1",
     )?;
     check(
+        "inner feature weight",
+        options.inner_feature_weight,
+        options.inner_feature_weight >= 1.0 && options.inner_feature_weight.is_finite(),
+        "a finite number ≥ 1",
+    )?;
+    check(
         "UV weight",
         options.uv_weight,
         options.uv_weight >= 0.0 && options.uv_weight.is_finite(),
@@ -300,6 +322,7 @@ fn run(
         target_triangles,
         max_cost: (max_error * max_error) as f32,
         feature_weight: options.feature_weight,
+        inner_feature_weight: options.inner_feature_weight,
         crease_cos: f64::from(options.crease_angle_deg).to_radians().cos(),
         keep_seams: options.keep_seams,
         uv_weight: options.uv_weight,

@@ -399,6 +399,17 @@ fn bad_options_are_refused() {
         ..SimplifyOptions::default()
     };
     assert!(simplify(&grid(1, 1), &options).is_err());
+    let options = SimplifyOptions {
+        inner_feature_weight: 0.5,
+        ..SimplifyOptions::default()
+    };
+    assert!(matches!(
+        simplify(&grid(1, 1), &options),
+        Err(SimplifyError::InvalidOption {
+            name: "inner feature weight",
+            ..
+        })
+    ));
     let mut broken = grid(1, 1);
     broken.indices.push(0);
     assert!(matches!(
