@@ -56,7 +56,7 @@ pub struct SimplifyArgs {
     /// geometric error (0: geometry only). With W > 0 a collapse that moves the UVs under
     /// a vertex by d (a fraction of the texture) costs as much as moving the vertex by
     /// √W·d of the bounding-box diagonal. On spot at 25 %, 0.1 cuts the mean texture
-    /// slide by a fifth (0.3 by a third) for 11 % more mean geometric error
+    /// slide by a fifth for 5 % more mean geometric error (0.3: a quarter, for 13 %)
     /// (crates/simplify/BENCHMARKS.md), and takes about 1.8 times as long. Models
     /// without UVs ignore it.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]

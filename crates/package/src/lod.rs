@@ -34,7 +34,10 @@ pub(crate) struct Level {
 /// smallest first, while they are smaller than the error the chain may still spend: a
 /// component of diagonal `d` that vanishes is at most `d` from the surface that stays.
 /// `error_m` accumulates each step's error in metres: the distance from level 0 is at
-/// most the sum of the steps' distances.
+/// most the sum of the steps' distances (triangle inequality). A step's error is the one
+/// the simplifier reports, an estimate: `compare` measures up to 1.3 times it with the
+/// default placement (`the_reported_error_is_what_compare_measures`), so the sum is a
+/// close guide for choosing a level, not a strict bound.
 pub(crate) fn chain(mesh: &IndexedMesh, ratios: &[f32]) -> Result<Vec<Level>, SimplifyError> {
     let full = mesh.triangle_count();
     let max_error_m = MAX_RELATIVE_ERROR * mesh.aabb().diagonal();
