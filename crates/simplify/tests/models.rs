@@ -183,3 +183,102 @@ fn crease_vertex_positions(mesh: &IndexedMesh, angle_deg: f32) -> HashSet<[u32; 
         .flat_map(|((p, q), _)| [p, q])
         .collect()
 }
+
+/// The issue's 1 % cases, where meshoptimizer stops at 108 of teapot's 63 triangles and
+/// at 56 of beetle's 21. Teapot reaches its target. Beetle stops short, and the reason is
+/// its borders: a vertex on a boundary or non-manifold edge may only slide along it, and
+/// a boundary loop cannot shrink below a triangle's three edges without pinching the
+/// surface into a non-manifold vertex, which the link condition forbids (meshoptimizer
+/// has none). At the stop five in six vertices are on a border, and most loops are down to
+/// three edges.
+#[test]
+fn teapot_reaches_1_percent_and_beetle_stops_at_its_borders() {
+    let one_percent = SimplifyOptions {
+        target: Target::Ratio(0.01),
+        ..SimplifyOptions::default()
+    };
+    if let Some(teapot) = load("teapot") {
+        let result = simplify(&teapot, &one_percent).unwrap();
+        assert_eq!(result.stop, Stop::TargetReached);
+        assert!(result.triangles <= 63, "{}", result.triangles);
+    }
+    let Some(beetle) = load("beetle") else { return };
+    let result = simplify(&beetle, &one_percent).unwrap();
+    let borders = Borders::of(&result.mesh);
+    let vertices = borders.vertices_on_edges.len();
+    eprintln!(
+        "beetle at 1 %: {} triangles over {vertices} positions, {} of them on no border; \
+         boundary curves of {:?} edges",
+        result.triangles, borders.interior, borders.loops
+    );
+    assert_eq!(result.stop, Stop::NoValidCollapse);
+    assert!(result.triangles < beetle.triangle_count() / 10);
+    assert!(
+        6 * borders.interior < vertices,
+        "{} of {vertices}",
+        borders.interior
+    );
+    let small = borders.loops.iter().filter(|&&edges| edges <= 3).count();
+    assert!(4 * small >= 3 * borders.loops.len(), "{:?}", borders.loops);
+}
+
+/// A mesh's borders, with edges and vertices matched by position.
+struct Borders {
+    /// Positions used by some edge.
+    vertices_on_edges: HashSet<[u32; 3]>,
+    /// Positions on no boundary nor non-manifold edge.
+    interior: usize,
+    /// The edge count of each connected curve of boundary edges, ascending.
+    loops: Vec<usize>,
+}
+
+impl Borders {
+    fn of(mesh: &IndexedMesh) -> Borders {
+        let key = |v: u32| mesh.positions[v as usize].to_array().map(f32::to_bits);
+        let mut uses: HashMap<([u32; 3], [u32; 3]), usize> = HashMap::new();
+        for t in mesh.indices.chunks_exact(3) {
+            for k in 0..3 {
+                let (p, q) = (key(t[k]), key(t[(k + 1) % 3]));
+                *uses.entry((p.min(q), p.max(q))).or_default() += 1;
+            }
+        }
+        let vertices_on_edges: HashSet<[u32; 3]> = uses.keys().flat_map(|&(p, q)| [p, q]).collect();
+        let on_border: HashSet<[u32; 3]> = (uses.iter())
+            .filter(|&(_, &n)| n != 2)
+            .flat_map(|(&(p, q), _)| [p, q])
+            .collect();
+        let mut boundary: Vec<_> = (uses.iter())
+            .filter(|&(_, &n)| n == 1)
+            .map(|(&e, _)| e)
+            .collect();
+        boundary.sort_unstable();
+        // Union-find over the boundary's vertices.
+        let mut ends: Vec<[u32; 3]> = boundary.iter().flat_map(|&(p, q)| [p, q]).collect();
+        ends.sort_unstable();
+        ends.dedup();
+        let index = |p: &[u32; 3]| ends.binary_search(p).unwrap();
+        let mut parent: Vec<usize> = (0..ends.len()).collect();
+        fn root(parent: &mut [usize], mut i: usize) -> usize {
+            while parent[i] != i {
+                parent[i] = parent[parent[i]];
+                i = parent[i];
+            }
+            i
+        }
+        for (p, q) in &boundary {
+            let (a, b) = (root(&mut parent, index(p)), root(&mut parent, index(q)));
+            parent[a] = b;
+        }
+        let mut sizes: HashMap<usize, usize> = HashMap::new();
+        for (p, _) in &boundary {
+            *sizes.entry(root(&mut parent, index(p))).or_default() += 1;
+        }
+        let mut loops: Vec<usize> = sizes.into_values().collect();
+        loops.sort_unstable();
+        Borders {
+            interior: vertices_on_edges.len() - on_border.len(),
+            vertices_on_edges,
+            loops,
+        }
+    }
+}
