@@ -191,6 +191,10 @@ pub(crate) struct Engine {
     deferred: BinaryHeap<Reverse<(u32, u32, u32, u32)>>,
     feature_weight: f32,
     inner_feature_weight: f32,
+    /// The largest error a collapse may report (see [`Engine::reported_cost`]).
+    max_cost: f32,
+    /// Whether a collapse of this pass was held back by `max_cost`.
+    bound_hit: bool,
     max_cost_done: f32,
     max_key_done: f32,
     keep_seams: bool,
@@ -293,6 +297,8 @@ impl Engine {
             deferred: BinaryHeap::new(),
             feature_weight: settings.feature_weight,
             inner_feature_weight: settings.inner_feature_weight,
+            max_cost: settings.max_cost,
+            bound_hit: false,
             max_cost_done: 0.0,
             max_key_done: 0.0,
             keep_seams: settings.keep_seams,
@@ -434,17 +440,20 @@ impl Engine {
     /// edges only.
     ///
     /// α, the power of the moved vertex's accumulated weight w_x that a collapse's added
-    /// error is divided by to rank it: 3/4 for half-edge collapses, 1/2 for full ones
-    /// (computed as w_x^(1 − α) times the mean, with square roots). α = 1 ranks by the
-    /// weighted mean squared distance (meshoptimizer), which lets a vertex that has already
-    /// absorbed much surface keep moving cheaply — its own planes dilute each new one —
+    /// error is divided by to rank it: 3/4 (computed as w_x^(1 − α) times the mean, with
+    /// two square roots). α = 1 ranks by the weighted mean squared distance
+    /// (meshoptimizer), which lets a vertex that has already absorbed much surface keep
+    /// moving cheaply — its own planes dilute each new one —
     /// and concentrates error where collapses pile up; α = 0 ranks by the summed error and
     /// over-protects large merged regions. In between spreads collapses more evenly over
     /// the surface, which is what bounds the Hausdorff error. Measured with `compare` on
     /// the five benchmark models at 25 % and 10 % (geometric mean of our Hausdorff over
-    /// meshoptimizer's): endpoint 0.91 at α = 1, 0.79 at 3/4, 0.88 at 1/2; optimal 0.80
-    /// at 1, 0.70 at 3/4, 0.65 at 1/2. `Simplified::error` and `Target::MaxError` use the
-    /// mean (α = 1) regardless.
+    /// meshoptimizer's): endpoint 0.91 at α = 1, 0.79 at 3/4, 0.88 at 1/2. Full collapses
+    /// did best at 1/2 (0.65) before collapses paid their lift and the inner features
+    /// went unweighed; since, 3/4 does better for them too: 0.601 against 0.644 at 1/2
+    /// and 0.610 at 1 (and at or under Open3D on all ten cells, where 1/2 missed beetle
+    /// at 10 %). `Simplified::error` and `Target::MaxError` use the mean (α = 1)
+    /// regardless.
     #[inline]
     fn cost(&self, x: u32, y: u32) -> (f32, f32) {
         let (_, raw) = self.placement(x, y);
@@ -508,12 +517,7 @@ impl Engine {
     #[inline]
     fn key(&self, x: u32, raw: f32) -> f32 {
         let w = self.quadric[x as usize].weight;
-        let mut key = raw
-            * if self.optimal {
-                w.sqrt()
-            } else {
-                w.sqrt().sqrt()
-            };
+        let mut key = raw * w.sqrt().sqrt();
         let flags = self.flags[x as usize];
         if flags & BORDER != 0 {
             key *= self.feature_weight;
@@ -852,12 +856,51 @@ impl Engine {
         true
     }
 
+    /// Applies the collapse of x onto y that [`Engine::valid`] just accepted (`shared`
+    /// triangles on the edge), unless its lift grew since it was ranked (then it is put
+    /// back: [`Engine::defer_if_lifted`]) or the error it would report is over the bound.
+    fn commit(&mut self, x: u32, y: u32, key: f32, raw: f32, shared: usize) {
+        if self.defer_if_lifted(x, y, key, raw) {
+            return;
+        }
+        let reported = self.reported_cost(x, y, raw);
+        if reported > self.max_cost {
+            self.bound_hit = true;
+            return;
+        }
+        self.collapse(x, y, key, reported, shared);
+    }
+
+    /// The error that the collapse of w onto u which [`Engine::valid`] just accepted, of
+    /// raw cost `raw`, reports (see `Simplified::error`): that cost; for a full collapse
+    /// the larger of it and each endpoint's mean squared distance from its own merged
+    /// planes at the new position. The raw cost ranks by the error a full collapse
+    /// *adds*, over the removed vertex's weight; once u has moved, the surface it stood
+    /// for lies that far from it as well. Measured over reported, optimal placement:
+    /// spot at 25 % 1.33 → 1.15, bunny at 10 % 1.22 → 1.11.
+    fn reported_cost(&self, w: u32, u: u32, raw: f32) -> f32 {
+        let p = self.placed;
+        if p == self.position[u as usize] {
+            return raw;
+        }
+        let mean = |v: u32| {
+            let q = &self.quadric[v as usize];
+            if q.weight > 0.0 {
+                q.eval(p - self.origin[v as usize]) / q.weight
+            } else {
+                0.0
+            }
+        };
+        raw.max(mean(w)).max(mean(u))
+    }
+
     /// Collapses w onto u; [`Engine::valid`]`(w, u)` must have just returned `shared`.
-    fn collapse(&mut self, w: u32, u: u32, key: f32, raw: f32, shared: usize) {
+    /// `reported` is the collapse's error (see [`Engine::reported_cost`]).
+    fn collapse(&mut self, w: u32, u: u32, key: f32, reported: f32, shared: usize) {
         if self.record {
             self.log_collapse(w, u);
         }
-        self.max_cost_done = self.max_cost_done.max(raw);
+        self.max_cost_done = self.max_cost_done.max(reported);
         self.max_key_done = self.max_key_done.max(key);
         let t = self.origin[u as usize] - self.origin[w as usize];
         let qw = self.quadric[w as usize].moved(t);
@@ -1011,9 +1054,7 @@ impl Engine {
             let (k, _, y, raw) = self.alternatives[i];
             if k <= key {
                 if let Some(shared) = self.valid(x, y) {
-                    if !self.defer_if_lifted(x, y, k, raw) {
-                        self.collapse(x, y, k, raw, shared);
-                    }
+                    self.commit(x, y, k, raw, shared);
                     return true;
                 }
             } else {
@@ -1180,7 +1221,7 @@ impl Engine {
                 f32::INFINITY
             };
             let start_triangles = self.live_triangles;
-            let mut bound_hit = false;
+            self.bound_hit = false;
             let mut next = 0;
             self.deferred.clear();
             loop {
@@ -1213,7 +1254,7 @@ impl Engine {
                     (None, None) => break,
                 };
                 if p.key > max_key {
-                    bound_hit = true;
+                    self.bound_hit = true;
                     break;
                 }
                 // meshoptimizer's rule: free collapses (no dearer than one already done)
@@ -1235,11 +1276,9 @@ impl Engine {
                 let (key, raw) = (p.key, p.raw);
                 let mut invalid = false;
                 if raw > settings.max_cost {
-                    bound_hit = true;
+                    self.bound_hit = true;
                 } else if let Some(shared) = self.valid(x, y) {
-                    if !self.defer_if_lifted(x, y, key, raw) {
-                        self.collapse(x, y, key, raw, shared);
-                    }
+                    self.commit(x, y, key, raw, shared);
                     continue;
                 } else {
                     invalid = true;
@@ -1265,7 +1304,7 @@ impl Engine {
             }
             relaxed = false;
             if !done {
-                break if bound_hit {
+                break if self.bound_hit {
                     Stop::ErrorBound
                 } else {
                     Stop::NoValidCollapse

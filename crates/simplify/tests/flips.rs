@@ -31,15 +31,15 @@ const RATIOS: [f32; 3] = [0.5, 0.25, 0.1];
 /// Every model not listed must have none.
 const NEAREST_FACE_AWAY: [(&str, Placement, [usize; 3]); 10] = [
     ("beetle", Placement::Endpoint, [2, 4, 4]),
-    ("beetle", Placement::Optimal, [3, 3, 4]),
+    ("beetle", Placement::Optimal, [4, 2, 3]),
     ("cow", Placement::Endpoint, [9, 8, 9]),
-    ("cow", Placement::Optimal, [5, 2, 16]),
+    ("cow", Placement::Optimal, [3, 2, 12]),
     ("teapot", Placement::Endpoint, [0, 2, 1]),
-    ("teapot", Placement::Optimal, [0, 0, 5]),
+    ("teapot", Placement::Optimal, [0, 1, 7]),
     ("suzanne", Placement::Endpoint, [4, 9, 6]),
-    ("suzanne", Placement::Optimal, [6, 9, 9]),
+    ("suzanne", Placement::Optimal, [4, 10, 6]),
     ("tree", Placement::Endpoint, [11, 15, 14]),
-    ("tree", Placement::Optimal, [8, 18, 12]),
+    ("tree", Placement::Optimal, [11, 15, 14]),
 ];
 
 /// Original faces farther from the centroid than the nearest one by at most this

@@ -97,8 +97,10 @@ fn progressive_streams_rebuild_shared_models_exactly() {
 /// of the result from the input is at most 30 % above `Simplified::error` with the
 /// default placement, so that `--max-error` means what it says (bunny at 10 % comes
 /// nearest, 1.26). (Ranked by the quadric alone, which does not see a tip being cut off,
-/// it was up to 2.8 times the reported error.) A full collapse also drags along, unseen, what its moved vertex absorbed
-/// before; there the measured error reaches 1.6 times the reported one (cow, 25 %).
+/// it was up to 2.8 times the reported error.) A full collapse also drags along, unseen,
+/// what its moved vertex absorbed before; there the measured error reaches 2.0 times the
+/// reported one (teapot at 10 %, cow at 25 % 1.9; 1.6 when full collapses were ranked
+/// with α = 1/2, which lost beetle at 10 % to Open3D).
 #[test]
 fn the_reported_error_is_what_compare_measures() {
     let sampling = CompareOptions {
@@ -110,7 +112,7 @@ fn the_reported_error_is_what_compare_measures() {
         if all_seams(name).is_some() {
             continue;
         }
-        for (placement, most) in [(Placement::Endpoint, 1.3), (Placement::Optimal, 1.75)] {
+        for (placement, most) in [(Placement::Endpoint, 1.3), (Placement::Optimal, 2.1)] {
             for ratio in [0.25, 0.1] {
                 let options = SimplifyOptions {
                     target: Target::Ratio(ratio),
