@@ -7,6 +7,7 @@ use std::time::{Duration, Instant};
 
 use meshwalk_geom::{Aabb, Ray, Vec3};
 use meshwalk_mesh::{IndexedMesh, Scene, UpAxis};
+use meshwalk_simplify::SimplifyOptions;
 use meshwalk_spatial::{
     CollisionIndex, CollisionOptions, LinearOctree, MeshInput, Octree, OctreeOptions,
 };
@@ -73,6 +74,8 @@ pub fn build_scene_site(
 /// What every stage after loading needs to know.
 struct Settings {
     ratios: Vec<f32>,
+    /// Every LOD step's options but its target (`[simplify]` in `scene.toml`).
+    simplify: SimplifyOptions,
     eye_height_m: f32,
 }
 
@@ -96,6 +99,7 @@ fn run(
     check_lod_ratios(&ratios).map_err(BuildError::Options)?;
     let settings = Settings {
         ratios,
+        simplify: config.simplify.unwrap_or_default().options(),
         eye_height_m: config
             .eye_height_m
             .unwrap_or(CollisionOptions::default().eye_height_m),
@@ -227,11 +231,10 @@ fn simplify_and_index(
                 .objects
                 .par_iter()
                 .map(|object| {
-                    let levels = chain(&object.mesh, &settings.ratios).map_err(|source| {
-                        BuildError::Simplify {
-                            object: object.name.clone(),
-                            source,
-                        }
+                    let levels = chain(&object.mesh, &settings.ratios, &settings.simplify);
+                    let levels = levels.map_err(|source| BuildError::Simplify {
+                        object: object.name.clone(),
+                        source,
                     });
                     progress.advance(Stage::Simplify, object.mesh.triangle_count() as u64);
                     levels
@@ -345,6 +348,9 @@ fn build_key(scene: &PackScene, config: &SceneConfig, settings: &Settings) -> St
     field(&FORMAT_VERSION.to_le_bytes());
     field(GENERATOR.as_bytes());
     field(&floats(&settings.ratios));
+    // The simplifier's settings as they stand, defaults included: a version whose
+    // defaults differ builds anew.
+    field(format!("{:?}", settings.simplify).as_bytes());
     field(&settings.eye_height_m.to_le_bytes());
     // What the walking and pick indices are built from.
     field(b"collision: reachable from standing levels; pick: coarsest levels");

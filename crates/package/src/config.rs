@@ -1,5 +1,6 @@
 //! `scene.toml`: what the model files cannot say — names and descriptions for their
-//! objects, where the scene is on Earth, where the walker starts, and LOD targets.
+//! objects, where the scene is on Earth, where the walker starts, and how the LODs are
+//! made.
 //!
 //! ```toml
 //! up = "z"                      # the sources' up axis (default y)
@@ -18,6 +19,13 @@
 //! position = [0.0, 0.0, 40.0]
 //! yaw_deg = 0.0
 //!
+//! [simplify]                    # how the levels are made; as `meshwalk simplify`'s
+//! placement = "endpoint"        # options of the same names, whose defaults these are
+//! feature_weight = 6.0
+//! inner_feature_weight = 1.0
+//! crease_angle_deg = 40.0
+//! uv_weight = 0.0               # e.g. 0.1 to keep textures steadier
+//!
 //! [objects."Library"]           # keyed by the source's object name
 //! name = "University Library"
 //! description = "Six floors; open 8:00-22:00"
@@ -26,6 +34,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
+use meshwalk_simplify::{Placement, SimplifyOptions};
 use serde::{Deserialize, Serialize};
 
 /// The file name `meshwalk build` looks for in input folders.
@@ -47,6 +56,8 @@ pub struct SceneConfig {
     pub georeference: Option<GeoConfig>,
     /// Where the walker starts.
     pub spawn: Option<SpawnConfig>,
+    /// How the levels are simplified.
+    pub simplify: Option<SimplifyConfig>,
     /// Names and descriptions, keyed by the source's object name.
     #[serde(default)]
     pub objects: BTreeMap<String, ObjectConfig>,
@@ -90,6 +101,54 @@ pub struct SpawnConfig {
     /// View direction, degrees clockwise seen from above, from −Z.
     #[serde(default)]
     pub yaw_deg: f32,
+}
+
+/// `[simplify]`: the simplifier's options for every LOD step, each as the `meshwalk
+/// simplify` option of the same name (the crease angle in degrees), its default where
+/// absent. The targets are the LOD ratios.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimplifyConfig {
+    /// Where a collapsed edge's vertex goes.
+    pub placement: Option<PlacementName>,
+    /// W_a, for outline (boundary, non-manifold) edges.
+    pub feature_weight: Option<f32>,
+    /// For creases, material borders and UV / normal seams.
+    pub inner_feature_weight: Option<f32>,
+    /// Dihedral angle above which an edge is a crease.
+    pub crease_angle_deg: Option<f32>,
+    /// Weight of the texture slide in a collapse's cost.
+    pub uv_weight: Option<f32>,
+}
+
+/// A placement as `scene.toml` spells it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PlacementName {
+    /// Onto an endpoint (half-edge collapse).
+    Endpoint,
+    /// To the point of least quadric error.
+    Optimal,
+}
+
+impl SimplifyConfig {
+    /// The simplifier's options these give (the target is each step's own).
+    pub fn options(&self) -> SimplifyOptions {
+        let defaults = SimplifyOptions::default();
+        SimplifyOptions {
+            placement: match self.placement {
+                Some(PlacementName::Optimal) => Placement::Optimal,
+                Some(PlacementName::Endpoint) => Placement::Endpoint,
+                None => defaults.placement,
+            },
+            feature_weight: self.feature_weight.unwrap_or(defaults.feature_weight),
+            inner_feature_weight: (self.inner_feature_weight)
+                .unwrap_or(defaults.inner_feature_weight),
+            crease_angle_deg: self.crease_angle_deg.unwrap_or(defaults.crease_angle_deg),
+            uv_weight: self.uv_weight.unwrap_or(defaults.uv_weight),
+            ..defaults
+        }
+    }
 }
 
 /// `[objects."source name"]`.
@@ -187,6 +246,12 @@ impl SceneConfig {
                 return Err("georeference has a non-finite value".into());
             }
         }
+        if let Some(simplify) = &self.simplify {
+            simplify
+                .options()
+                .check()
+                .map_err(|e| format!("[simplify]: {e}"))?;
+        }
         if let Some(spawn) = &self.spawn {
             if !(spawn.position.iter().all(|c| c.is_finite()) && spawn.yaw_deg.is_finite()) {
                 return Err("spawn has a non-finite value".into());
@@ -236,6 +301,34 @@ mod tests {
             Some("University Library")
         );
         assert_eq!(config.spawn.unwrap().position, [0.0, 0.0, 40.0]);
+        // The example spells out the defaults.
+        assert_eq!(
+            config.simplify.unwrap().options(),
+            SimplifyOptions::default()
+        );
+    }
+
+    #[test]
+    fn simplify_settings_reach_the_options_and_bad_ones_are_refused() {
+        let config =
+            SceneConfig::parse("[simplify]\nplacement = \"optimal\"\nuv_weight = 0.1", "s")
+                .unwrap();
+        let options = config.simplify.unwrap().options();
+        assert_eq!(options.placement, Placement::Optimal);
+        assert_eq!(options.uv_weight, 0.1);
+        assert_eq!(
+            options.feature_weight,
+            SimplifyOptions::default().feature_weight
+        );
+        let error = SceneConfig::parse("[simplify]\nfeature_weight = 0.5", "c/scene.toml")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            error,
+            "c/scene.toml: [simplify]: feature weight is 0.5, expected a finite number ≥ 1"
+        );
+        let error = SceneConfig::parse("[simplify]\nratio = 0.5", "d").unwrap_err();
+        assert!(error.to_string().contains("unknown field"), "{error}");
     }
 
     #[test]

@@ -37,8 +37,16 @@ pub(crate) struct Level {
 /// most the sum of the steps' distances (triangle inequality). A step's error is the one
 /// the simplifier reports, an estimate: `compare` measures up to 1.3 times it with the
 /// default placement (`the_reported_error_is_what_compare_measures`), so the sum is a
-/// close guide for choosing a level, not a strict bound.
-pub(crate) fn chain(mesh: &IndexedMesh, ratios: &[f32]) -> Result<Vec<Level>, SimplifyError> {
+/// close guide for choosing a level, not a strict bound (with optimal placement, up to
+/// twice it).
+///
+/// `base` gives every step's options but its target and seam handling, which each step
+/// sets itself.
+pub(crate) fn chain(
+    mesh: &IndexedMesh,
+    ratios: &[f32],
+    base: &SimplifyOptions,
+) -> Result<Vec<Level>, SimplifyError> {
     let full = mesh.triangle_count();
     let max_error_m = MAX_RELATIVE_ERROR * mesh.aabb().diagonal();
     let mut levels: Vec<Level> = Vec::new();
@@ -50,7 +58,7 @@ pub(crate) fn chain(mesh: &IndexedMesh, ratios: &[f32]) -> Result<Vec<Level>, Si
             continue;
         }
         let budget_m = max_error_m - previous_error;
-        let Some((simplified, error)) = step(previous, target, budget_m)? else {
+        let Some((simplified, error)) = step(previous, target, budget_m, base)? else {
             break;
         };
         levels.push(Level {
@@ -67,13 +75,14 @@ fn step(
     mesh: &IndexedMesh,
     target: usize,
     budget_m: f32,
+    base: &SimplifyOptions,
 ) -> Result<Option<(IndexedMesh, f32)>, SimplifyError> {
     let worth = |m: &IndexedMesh| {
         m.triangle_count() > 0
             && m.triangle_count() as f64 <= MIN_STEP_REDUCTION * mesh.triangle_count() as f64
     };
     for keep_seams in [true, false] {
-        let (simplified, error_m) = simplify_to(mesh, target, keep_seams)?;
+        let (simplified, error_m) = simplify_to(mesh, target, keep_seams, base)?;
         if simplified.triangle_count() <= target && error_m <= budget_m {
             return Ok(Some((simplified, error_m)));
         }
@@ -87,7 +96,7 @@ fn step(
     if pruned.triangle_count() <= target {
         return Ok(worth(&pruned).then_some((pruned, dropped_m)));
     }
-    let (simplified, error_m) = simplify_to(&pruned, target, false)?;
+    let (simplified, error_m) = simplify_to(&pruned, target, false, base)?;
     if error_m <= budget_m && worth(&simplified) {
         return Ok(Some((simplified, error_m.max(dropped_m))));
     }
@@ -99,11 +108,12 @@ fn simplify_to(
     mesh: &IndexedMesh,
     target: usize,
     keep_seams: bool,
+    base: &SimplifyOptions,
 ) -> Result<(IndexedMesh, f32), SimplifyError> {
     let options = SimplifyOptions {
         target: Target::Triangles(target),
         keep_seams,
-        ..SimplifyOptions::default()
+        ..*base
     };
     let result = simplify(mesh, &options)?;
     Ok((result.mesh, result.error * mesh.aabb().diagonal()))
@@ -254,6 +264,7 @@ mod tests {
     use super::*;
     use meshwalk_geom::Vec3;
     use meshwalk_mesh::MaterialRange;
+    use meshwalk_simplify::Placement;
 
     /// A flat n × n grid of quads in the xz plane, `2 n²` triangles.
     fn grid(n: u32) -> IndexedMesh {
@@ -280,10 +291,34 @@ mod tests {
 
     #[test]
     fn a_grid_gets_every_level_with_decreasing_triangles() {
-        let levels = chain(&grid(10), &[0.5, 0.25, 0.1]).unwrap();
+        let levels = chain(&grid(10), &[0.5, 0.25, 0.1], &SimplifyOptions::default()).unwrap();
         let triangles: Vec<usize> = levels.iter().map(|l| l.mesh.triangle_count()).collect();
         assert_eq!(triangles, [100, 50, 20]);
         assert!(levels.windows(2).all(|w| w[0].error_m <= w[1].error_m));
+    }
+
+    /// `[simplify]` reaches every step: on a curved grid, endpoint placement keeps a
+    /// subset of the input positions and optimal placement moves some.
+    #[test]
+    fn the_base_options_reach_every_step() {
+        let mut mesh = grid(10);
+        for p in &mut mesh.positions {
+            p.y = 0.05 * (p.x - 5.0).powi(2) + 0.03 * (p.z - 5.0).powi(2);
+        }
+        let moved = |placement| {
+            let base = SimplifyOptions {
+                placement,
+                ..SimplifyOptions::default()
+            };
+            let levels = chain(&mesh, &[0.5, 0.25], &base).unwrap();
+            assert_eq!(levels.len(), 2);
+            (levels.iter())
+                .flat_map(|l| &l.mesh.positions)
+                .filter(|p| !mesh.positions.contains(p))
+                .count()
+        };
+        assert_eq!(moved(Placement::Endpoint), 0);
+        assert!(moved(Placement::Optimal) > 0);
     }
 
     #[test]
@@ -301,7 +336,7 @@ mod tests {
                 .extend([base, base + 2, base + 1, base, base + 3, base + 2]);
         }
         mesh.material_ranges[0].triangle_count += 60;
-        let levels = chain(&mesh, &[0.1]).unwrap();
+        let levels = chain(&mesh, &[0.1], &SimplifyOptions::default()).unwrap();
         let level = &levels[0];
         assert!(
             level.mesh.triangle_count() <= 26,
@@ -319,7 +354,7 @@ mod tests {
 
     #[test]
     fn a_single_quad_stays_one_level() {
-        let levels = chain(&grid(1), &[0.5, 0.25, 0.1]).unwrap();
+        let levels = chain(&grid(1), &[0.5, 0.25, 0.1], &SimplifyOptions::default()).unwrap();
         assert!(levels.is_empty());
     }
 }

@@ -144,6 +144,48 @@ pub struct SimplifyOptions {
     pub strict_orientation: bool,
 }
 
+impl SimplifyOptions {
+    /// Whether every option is in its range (what [`simplify`] checks first): the
+    /// offending one named if not.
+    pub fn check(&self) -> Result<(), SimplifyError> {
+        let weight = |w: f32| w >= 1.0 && w.is_finite();
+        check(
+            "feature weight",
+            self.feature_weight,
+            weight(self.feature_weight),
+            "a finite number ≥ 1",
+        )?;
+        check(
+            "inner feature weight",
+            self.inner_feature_weight,
+            weight(self.inner_feature_weight),
+            "a finite number ≥ 1",
+        )?;
+        check(
+            "UV weight",
+            self.uv_weight,
+            self.uv_weight >= 0.0 && self.uv_weight.is_finite(),
+            "a finite number ≥ 0",
+        )?;
+        check(
+            "crease angle",
+            self.crease_angle_deg,
+            (0.0..=180.0).contains(&self.crease_angle_deg),
+            "degrees in 0..=180",
+        )?;
+        match self.target {
+            Target::Ratio(r) => check("ratio", r, (0.0..=1.0).contains(&r), "0..=1"),
+            Target::Triangles(_) => Ok(()),
+            Target::MaxError(e) => check(
+                "max error",
+                e,
+                e >= 0.0 && e.is_finite(),
+                "a finite number ≥ 0",
+            ),
+        }
+    }
+}
+
 impl Default for SimplifyOptions {
     fn default() -> Self {
         SimplifyOptions {
@@ -274,49 +316,15 @@ fn run(
     progress: &mut dyn FnMut(f32),
 ) -> Result<(Simplified, Vec<collapse::Undo>, Triangles), SimplifyError> {
     mesh.validate()?;
-    check(
-        "feature weight",
-        options.feature_weight,
-        options.feature_weight >= 1.0 && options.feature_weight.is_finite(),
-        "a finite number ≥ 1",
-    )?;
-    check(
-        "inner feature weight",
-        options.inner_feature_weight,
-        options.inner_feature_weight >= 1.0 && options.inner_feature_weight.is_finite(),
-        "a finite number ≥ 1",
-    )?;
-    check(
-        "UV weight",
-        options.uv_weight,
-        options.uv_weight >= 0.0 && options.uv_weight.is_finite(),
-        "a finite number ≥ 0",
-    )?;
-    check(
-        "crease angle",
-        options.crease_angle_deg,
-        (0.0..=180.0).contains(&options.crease_angle_deg),
-        "degrees in 0..=180",
-    )?;
+    options.check()?;
     let input_triangles = mesh.triangle_count();
     let (target_triangles, max_error) = match options.target {
-        Target::Ratio(r) => {
-            check("ratio", r, (0.0..=1.0).contains(&r), "0..=1")?;
-            (
-                (f64::from(r) * input_triangles as f64).round() as usize,
-                f64::INFINITY,
-            )
-        }
+        Target::Ratio(r) => (
+            (f64::from(r) * input_triangles as f64).round() as usize,
+            f64::INFINITY,
+        ),
         Target::Triangles(n) => (n, f64::INFINITY),
-        Target::MaxError(e) => {
-            check(
-                "max error",
-                e,
-                e >= 0.0 && e.is_finite(),
-                "a finite number ≥ 0",
-            )?;
-            (0, f64::from(e))
-        }
+        Target::MaxError(e) => (0, f64::from(e)),
     };
 
     let topology = weld::Topology::new(mesh);
