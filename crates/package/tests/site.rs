@@ -334,7 +334,19 @@ fn unchanged_inputs_are_reused_and_a_changed_input_rebuilds() {
         lod_ratios: Some(vec![0.3]),
         ..options(&site)
     };
-    assert!(!build_site(&[model], &coarser, &NoProgress).unwrap().reused);
+    assert!(
+        !build_site(std::slice::from_ref(&model), &coarser, &NoProgress)
+            .unwrap()
+            .reused
+    );
+
+    // And so are the simplifier's settings in scene.toml.
+    let again = build_site(std::slice::from_ref(&model), &options(&site), &NoProgress).unwrap();
+    let config = work.path().join("scene.toml");
+    std::fs::write(&config, "[simplify]\nplacement = \"optimal\"\n").unwrap();
+    let optimal = build_site(&[model, config], &options(&site), &NoProgress).unwrap();
+    assert!(!optimal.reused);
+    assert_ne!(optimal.manifest.build.key, again.manifest.build.key);
 }
 
 #[test]
