@@ -28,7 +28,9 @@ pub struct SimplifyArgs {
     #[arg(long, group = "target")]
     pub triangles: Option<usize>,
     /// Collapse while the error stays under this fraction of the scene's bounding-box
-    /// diagonal (e.g. 0.001).
+    /// diagonal (e.g. 0.001). The error is the simplifier's estimate: `meshwalk compare`
+    /// measures up to 1.3 times it on the shared models, twice with `--placement
+    /// optimal`.
     #[arg(long, group = "target")]
     pub max_error: Option<f32>,
     /// Several levels in one run, each simplified from the previous: fractions of the
