@@ -37,7 +37,7 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-use meshwalk_geom::{DVec3, Vec2, Vec3};
+use meshwalk_geom::{closest_point_on_triangle, DVec3, Vec2, Vec3};
 
 use crate::bvh::{Bvh, Near};
 use crate::classify::{classify, face_normal, BORDER, FEATURE, LOCKED};
@@ -872,14 +872,26 @@ impl Engine {
     }
 
     /// The error that the collapse of w onto u which [`Engine::valid`] just accepted, of
-    /// raw cost `raw`, reports (see `Simplified::error`): that cost; for a full collapse
-    /// the larger of it and each endpoint's mean squared distance from its own merged
-    /// planes at the new position. The raw cost ranks by the error a full collapse
-    /// *adds*, over the removed vertex's weight; once u has moved, the surface it stood
-    /// for lies that far from it as well. Measured over reported, optimal placement:
-    /// spot at 25 % 1.33 → 1.15, bunny at 10 % 1.22 → 1.11.
+    /// raw cost `raw`, reports (see `Simplified::error`): that cost, or if larger, for w
+    /// on a feature its squared distance from the nearest new triangle (a thin slab cut
+    /// to a tetrahedron: 0.19 → 0.44 of the diagonal, what `compare` measures; cow at
+    /// 25 %: measured over reported 1.27 → 1.00), and for a full collapse each endpoint's
+    /// mean squared distance from its own merged planes at the new position. The raw cost
+    /// ranks a full collapse by the error it *adds*, over the removed vertex's weight;
+    /// once u has moved, the surface it stood for lies that far from it as well (measured
+    /// over reported: spot at 25 % 1.33 → 1.15, bunny at 10 % 1.22 → 1.11).
     fn reported_cost(&self, w: u32, u: u32, raw: f32) -> f32 {
         let p = self.placed;
+        // Off a feature the new faces' planes cut through where w was, and w's distance
+        // from them is what the cost measured; at a crease or a border the surface ends
+        // or turns there, and w may lie far beyond the new triangles within their planes
+        // (a thin slab's far corner). Counted off the features too, it changed no shared
+        // model's reported error.
+        let raw = if self.flags[w as usize] & (FEATURE | BORDER) != 0 {
+            raw.max(self.distance2_to_new_faces(w, p))
+        } else {
+            raw
+        };
         if p == self.position[u as usize] {
             return raw;
         }
@@ -892,6 +904,23 @@ impl Engine {
             }
         };
         raw.max(mean(w)).max(mean(u))
+    }
+
+    /// Squared distance from w to the nearest of the faces the collapse that
+    /// [`Engine::valid`] just accepted makes of w's (w moved to `p`).
+    fn distance2_to_new_faces(&self, w: u32, p: Vec3) -> f32 {
+        let position = |v: u32| self.position[v as usize].as_dvec3();
+        let (pw, p) = (position(w), p.as_dvec3());
+        let nearest = (self.w_fan.iter())
+            .map(|&(_, a, b)| {
+                closest_point_on_triangle(p, position(a), position(b), pw).distance_squared(pw)
+            })
+            .fold(f64::INFINITY, f64::min);
+        if nearest.is_finite() {
+            nearest as f32
+        } else {
+            0.0
+        }
     }
 
     /// Collapses w onto u; [`Engine::valid`]`(w, u)` must have just returned `shared`.

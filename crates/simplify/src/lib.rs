@@ -233,9 +233,10 @@ pub struct Simplified {
     /// the largest cost among the collapses done, where a cost is the weighted mean
     /// squared distance from the kept position to the planes of the faces merged into
     /// the vertex that moved, or the squared distance from that vertex to the planes of
-    /// the faces the collapse makes if that is more (feature weight not applied; a full
-    /// collapse also counts each endpoint's mean squared distance from its own merged
-    /// planes at the new position). With the default placement, `compare`'s Hausdorff
+    /// the faces the collapse makes if that is more (feature weight not applied; a
+    /// vertex on a feature counts its distance from the nearest of those triangles, and a
+    /// full collapse each endpoint's mean squared distance from its own merged planes at
+    /// the new position). With the default placement, `compare`'s Hausdorff
     /// distance on the shared models is at most 30 % above it; with
     /// [`Placement::Optimal`], whose moved vertices drag along unseen what they absorbed
     /// before, up to twice it (teapot at 10 %). 0 when nothing collapsed or everything

@@ -99,8 +99,8 @@ fn progressive_streams_rebuild_shared_models_exactly() {
 /// nearest, 1.26). (Ranked by the quadric alone, which does not see a tip being cut off,
 /// it was up to 2.8 times the reported error.) A full collapse also drags along, unseen,
 /// what its moved vertex absorbed before; there the measured error reaches 2.0 times the
-/// reported one (teapot at 10 %, cow at 25 % 1.9; 1.6 when full collapses were ranked
-/// with α = 1/2, which lost beetle at 10 % to Open3D).
+/// reported one (teapot at 10 %; 1.6 when full collapses were ranked with α = 1/2,
+/// which lost beetle at 10 % to Open3D).
 #[test]
 fn the_reported_error_is_what_compare_measures() {
     let sampling = CompareOptions {

@@ -723,3 +723,27 @@ fn an_error_bound_keeps_a_spike_taller_than_the_bound() {
     let result = run(&mesh, Target::MaxError(11.0 / diagonal));
     assert!(!origins(&result).contains(&(tip as u32)));
 }
+
+/// A thin slab (a floor plate, a roof) pressed into a tetrahedron loses its far corners
+/// within the planes of the faces that stay: the reported error must say how far they
+/// are from those triangles, not from their planes (it said 0.19 of the diagonal where
+/// `compare` measures 0.44).
+#[test]
+fn a_slab_reports_the_corner_it_cuts_off() {
+    let mut mesh = cube(1);
+    for p in &mut mesh.positions {
+        *p *= Vec3::new(10.0, 6.0, 0.3);
+    }
+    let options = SimplifyOptions {
+        target: Target::Triangles(4),
+        ..SimplifyOptions::default()
+    };
+    let result = simplify(&mesh, &options).unwrap();
+    assert_eq!(result.triangles, 4);
+    let measured = compare(&mesh, &result.mesh, &CompareOptions::default()).hausdorff;
+    assert!(
+        measured <= 1.05 * result.error,
+        "reported {}, measured {measured}",
+        result.error
+    );
+}
