@@ -443,12 +443,12 @@ impl Engine {
     /// error is divided by to rank it: 3/4 (computed as w_x^(1 − α) times the mean, with
     /// two square roots). α = 1 ranks by the weighted mean squared distance
     /// (meshoptimizer), which lets a vertex that has already absorbed much surface keep
-    /// moving cheaply — its own planes dilute each new one —
-    /// and concentrates error where collapses pile up; α = 0 ranks by the summed error and
-    /// over-protects large merged regions. In between spreads collapses more evenly over
-    /// the surface, which is what bounds the Hausdorff error. Measured with `compare` on
-    /// the five benchmark models at 25 % and 10 % (geometric mean of our Hausdorff over
-    /// meshoptimizer's): endpoint 0.91 at α = 1, 0.79 at 3/4, 0.88 at 1/2. Full collapses
+    /// moving cheaply — its own planes dilute each new one — and concentrates error where
+    /// collapses pile up; α = 0 ranks by the summed error and over-protects large merged
+    /// regions. In between spreads collapses more evenly over the surface, which is what
+    /// bounds the Hausdorff error. Measured with `compare` on the five benchmark models
+    /// at 25 % and 10 % (geometric mean of our Hausdorff over meshoptimizer's): endpoint
+    /// 0.91 at α = 1, 0.79 at 3/4, 0.88 at 1/2. Full collapses
     /// did best at 1/2 (0.65) before collapses paid their lift and the inner features
     /// went unweighed; since, 3/4 does better for them too: 0.601 against 0.644 at 1/2
     /// and 0.610 at 1 (and at or under Open3D on all ten cells, where 1/2 missed beetle
