@@ -7,7 +7,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use meshwalk_mesh::Scene;
 use meshwalk_simplify::{
-    simplify_with_progress, Placement, SimplifyError, SimplifyOptions, Target,
+    error_profile, simplify_with_progress, Placement, SimplifyError, SimplifyOptions, Target,
     DEFAULT_CREASE_ANGLE_DEG, DEFAULT_FEATURE_WEIGHT, DEFAULT_INNER_FEATURE_WEIGHT,
 };
 
@@ -22,9 +22,13 @@ pub struct SimplifyArgs {
     /// named OUT-lod1, OUT-lod2, ….
     pub output: PathBuf,
     /// Keep this fraction of each object's triangles (default 0.5 when no target is given).
+    /// On a scene of many objects, `--triangles` usually does better: it shares the budget
+    /// by error.
     #[arg(long, group = "target")]
     pub ratio: Option<f32>,
-    /// Keep about this many triangles in all, shared among objects by their size.
+    /// Keep about this many triangles in all, shared among objects by the error each
+    /// reduction costs: a simple box keeps its triangles, a dense scan gives up what it
+    /// can spare (each object is simplified twice: once to plan, once to its share).
     #[arg(long, group = "target")]
     pub triangles: Option<usize>,
     /// Collapse while the error stays under this fraction of the scene's bounding-box
@@ -138,19 +142,36 @@ fn level_path(output: &Path, level: usize) -> PathBuf {
     output.with_file_name(format!("{stem}-lod{level}.{extension}"))
 }
 
-/// Simplifies every object. A triangle budget is shared by object size; an error bound
-/// relative to the scene becomes one relative to each object's own diagonal.
+/// Simplifies every object. A triangle budget is shared by the error each reduction
+/// costs (see [`share_by_error`]); an error bound relative to the scene becomes one
+/// relative to each object's own diagonal.
 fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow::Result<Scene> {
     let started = Instant::now();
     let mut worst_error = 0.0f32;
     let mut short_of_target = Vec::new();
     let scene_diagonal = scene.aabb().diagonal();
-    let total = scene.triangle_count().max(1);
+    let base = SimplifyOptions {
+        target,
+        feature_weight: args.feature_weight,
+        inner_feature_weight: args.inner_feature_weight,
+        crease_angle_deg: args.crease_angle,
+        placement: match args.placement {
+            PlacementArg::Endpoint => Placement::Endpoint,
+            PlacementArg::Optimal => Placement::Optimal,
+        },
+        keep_seams: !args.tear_seams,
+        uv_weight: args.uv_weight,
+        strict_orientation: args.strict_orientation,
+    };
+    let shares = match target {
+        Target::Triangles(n) => share_by_error(scene, n, &base)?,
+        _ => Vec::new(),
+    };
     let mut result = scene.clone();
     let bar = progress_bar(scene.triangle_count());
-    for object in result.objects.iter_mut() {
+    for (i, object) in result.objects.iter_mut().enumerate() {
         let object_target = match target {
-            Target::Triangles(n) => Target::Triangles(n * object.mesh.triangle_count() / total),
+            Target::Triangles(_) => Target::Triangles(shares[i]),
             Target::MaxError(e) => {
                 let diagonal = object.mesh.aabb().diagonal();
                 Target::MaxError(if diagonal > 0.0 {
@@ -163,16 +184,7 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
         };
         let options = SimplifyOptions {
             target: object_target,
-            feature_weight: args.feature_weight,
-            inner_feature_weight: args.inner_feature_weight,
-            crease_angle_deg: args.crease_angle,
-            placement: match args.placement {
-                PlacementArg::Endpoint => Placement::Endpoint,
-                PlacementArg::Optimal => Placement::Optimal,
-            },
-            keep_seams: !args.tear_seams,
-            uv_weight: args.uv_weight,
-            strict_orientation: args.strict_orientation,
+            ..base
         };
         bar.set_message(object.name.clone());
         let (before, triangles) = (bar.position(), object.mesh.triangle_count() as u64);
@@ -180,16 +192,8 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
         let mut progress = |fraction: f32| {
             bar.set_position(before + (f64::from(fraction) * triangles as f64) as u64);
         };
-        let simplified =
-            simplify_with_progress(&object.mesh, &options, &mut progress).map_err(|e| match e {
-                // A bad option is the command line's fault, not the object's.
-                SimplifyError::InvalidOption {
-                    name,
-                    value,
-                    expected,
-                } => anyhow::anyhow!("{} is {value}, expected {expected}", flag(name)),
-                e => anyhow::anyhow!("object `{}`: {e}", object.name),
-            })?;
+        let simplified = simplify_with_progress(&object.mesh, &options, &mut progress)
+            .map_err(|e| simplify_error(e, &object.name))?;
         if scene_diagonal > 0.0 {
             let object_diagonal = object.mesh.aabb().diagonal();
             worst_error = worst_error.max(simplified.error * object_diagonal / scene_diagonal);
@@ -219,6 +223,73 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
         );
     }
     Ok(result)
+}
+
+/// Shares a budget of `total` triangles among the scene's objects by the error each
+/// reduction costs, rather than by their size: every object is simplified once as far as
+/// it goes ([`error_profile`]), and each is then given the triangles it has where its
+/// error, as a fraction of the scene's diagonal, reaches the one threshold at which the
+/// scene fits the budget. A box that cannot lose a triangle without losing its shape
+/// keeps them, and a dense scan gives up what it can spare. (fzk_haus, a house of 83
+/// objects, at a quarter of its triangles: Hausdorff 0.98 % of its diagonal shared by
+/// error, 7.4 % shared by size, which pressed its 12-triangle floor slab and roofs into
+/// tetrahedra.) Deterministic: ties go in object order.
+fn share_by_error(
+    scene: &Scene,
+    total: usize,
+    base: &SimplifyOptions,
+) -> anyhow::Result<Vec<usize>> {
+    let mut shares: Vec<usize> = scene
+        .objects
+        .iter()
+        .map(|o| o.mesh.triangle_count())
+        .collect();
+    if shares.len() < 2 {
+        return Ok(shares.iter().map(|_| total).collect());
+    }
+    let scene_diagonal = scene.aabb().diagonal();
+    // Every collapse of every object: (error in scene terms, object, triangles after).
+    let mut steps = Vec::new();
+    for (i, object) in scene.objects.iter().enumerate() {
+        let scale = if scene_diagonal > 0.0 {
+            object.mesh.aabb().diagonal() / scene_diagonal
+        } else {
+            1.0
+        };
+        let as_far_as_it_goes = SimplifyOptions {
+            target: Target::Triangles(0),
+            ..*base
+        };
+        let profile = error_profile(&object.mesh, &as_far_as_it_goes)
+            .map_err(|e| simplify_error(e, &object.name))?;
+        for (triangles, error) in profile {
+            steps.push((error * scale, i, triangles));
+        }
+    }
+    // An object's errors never decrease along its collapses, so this keeps its order.
+    steps.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(b.2.cmp(&a.2)));
+    let mut sum: usize = shares.iter().sum();
+    for (_, i, triangles) in steps {
+        if sum <= total {
+            break;
+        }
+        sum -= shares[i] - triangles;
+        shares[i] = triangles;
+    }
+    Ok(shares)
+}
+
+/// What went wrong simplifying `object`: a bad option is the command line's fault, named
+/// by its flag, anything else the object's.
+fn simplify_error(error: SimplifyError, object: &str) -> anyhow::Error {
+    match error {
+        SimplifyError::InvalidOption {
+            name,
+            value,
+            expected,
+        } => anyhow::anyhow!("{} is {value}, expected {expected}", flag(name)),
+        e => anyhow::anyhow!("object `{object}`: {e}"),
+    }
 }
 
 /// The command-line flag behind a [`SimplifyError::InvalidOption`]'s name.

@@ -249,6 +249,48 @@ fn simplify_tears_seams_only_when_asked() {
 
 /// The texture-aware cost keeps spot's texture steadier (the bench measures by how much)
 /// and refuses a negative weight in one line.
+/// `--triangles` on a scene shares the budget by error, not by size: a house of 83
+/// objects at a quarter of its triangles keeps its slabs and roofs (12 triangles each,
+/// which `--ratio 0.25` presses into tetrahedra) and takes the triangles from where they
+/// can be spared.
+#[test]
+fn simplify_shares_a_triangle_budget_among_objects_by_error() {
+    let Some(house) = shared("scenes/fzk_haus/fzk_haus.obj") else {
+        return;
+    };
+    let dir = TempDir::new("share");
+    let hausdorff = |file: &str| {
+        let output = meshwalk(&["compare", &house, file, "--json"]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        let report: serde_json::Value = serde_json::from_str(&stdout(&output)).unwrap();
+        report["hausdorff"].as_f64().unwrap()
+    };
+    let (by_error, by_ratio) = (dir.join("by-error.glb"), dir.join("by-ratio.glb"));
+    let budget = triangles_in(&house) / 4;
+    let output = meshwalk(&[
+        "simplify",
+        &house,
+        &by_error,
+        "--triangles",
+        &budget.to_string(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let output = meshwalk(&["simplify", &house, &by_ratio, "--ratio", "0.25"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let kept = triangles_in(&by_error);
+    assert!(kept <= budget + budget / 100, "{kept} of {budget}");
+    let (shared_by_error, per_object) = (hausdorff(&by_error), hausdorff(&by_ratio));
+    eprintln!(
+        "house at a quarter: {kept} triangles by error, Hausdorff {shared_by_error:.4}; \
+         {} per object, {per_object:.4}",
+        triangles_in(&by_ratio)
+    );
+    assert!(
+        shared_by_error < per_object / 4.0,
+        "{shared_by_error} vs {per_object}"
+    );
+}
+
 #[test]
 fn simplify_weighs_the_texture_when_asked() {
     let Some(spot) = shared("models/spot.obj") else {

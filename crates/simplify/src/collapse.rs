@@ -115,6 +115,9 @@ pub(crate) struct Undo {
     /// Corners it moved onto the kept vertex: (triangle, corner 0..3, input vertex the
     /// corner had before).
     pub(crate) reassigned: Vec<(u32, u8, u32)>,
+    /// The error the collapse reported (a squared relative distance; see
+    /// [`Engine::reported_cost`]).
+    pub(crate) error: f32,
 }
 
 /// What a run produced.
@@ -927,7 +930,7 @@ impl Engine {
     /// `reported` is the collapse's error (see [`Engine::reported_cost`]).
     fn collapse(&mut self, w: u32, u: u32, key: f32, reported: f32, shared: usize) {
         if self.record {
-            self.log_collapse(w, u);
+            self.log_collapse(w, u, reported);
         }
         self.max_cost_done = self.max_cost_done.max(reported);
         self.max_key_done = self.max_key_done.max(key);
@@ -1016,11 +1019,12 @@ impl Engine {
     }
 
     /// Logs what undoing the collapse of w onto u (about to happen) takes, from the
-    /// corners as they are now.
-    fn log_collapse(&mut self, w: u32, u: u32) {
+    /// corners as they are now, and the error it reports.
+    fn log_collapse(&mut self, w: u32, u: u32, reported: f32) {
         let mut undo = Undo {
             restored: Vec::new(),
             reassigned: Vec::new(),
+            error: reported,
         };
         for &e in self.fans.of(w) {
             let Some((a, b)) = self.live_others(e) else {

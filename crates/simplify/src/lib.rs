@@ -481,6 +481,34 @@ pub struct Progressive {
     input: IndexedMesh,
 }
 
+/// How the error grows as `mesh` is simplified with `options`: after each collapse of
+/// the run [`simplify`] makes, in order, the triangles left and the error reached so far
+/// (as [`Simplified::error`] counts it, a fraction of the input's bbox diagonal). What a
+/// caller needs to share a triangle budget among objects by the error each reduction
+/// costs.
+pub fn error_profile(
+    mesh: &IndexedMesh,
+    options: &SimplifyOptions,
+) -> Result<Vec<(usize, f32)>, SimplifyError> {
+    let (result, log, _) = run(mesh, options, true, &mut |_| {})?;
+    // The log holds what each collapse removed; count back from the result.
+    let mut after = vec![0; log.len()];
+    let mut triangles = result.triangles;
+    for (slot, undo) in after.iter_mut().zip(&log).rev() {
+        *slot = triangles;
+        triangles += undo.restored.len();
+    }
+    let mut worst = 0.0f32;
+    Ok(after
+        .into_iter()
+        .zip(&log)
+        .map(|(triangles, undo)| {
+            worst = worst.max(undo.error.sqrt());
+            (triangles, worst)
+        })
+        .collect())
+}
+
 /// Simplifies `mesh` as [`simplify`] does (endpoint placement: `options.placement` is
 /// not used, since a vertex split restores vertices where they were) and records the
 /// collapses as a stream of vertex splits.

@@ -6,8 +6,8 @@ use common::{cube, face_normal, grid, one_material, planar_uvs, sphere};
 use meshwalk_geom::{Vec2, Vec3};
 use meshwalk_mesh::{topology_stats, IndexedMesh, MaterialRange};
 use meshwalk_simplify::{
-    compare, progressive, simplify, CompareOptions, Placement, SimplifyError, SimplifyOptions,
-    Stop, Target,
+    compare, error_profile, progressive, simplify, CompareOptions, Placement, SimplifyError,
+    SimplifyOptions, Stop, Target,
 };
 
 fn run(mesh: &IndexedMesh, target: Target) -> meshwalk_simplify::Simplified {
@@ -746,4 +746,26 @@ fn a_slab_reports_the_corner_it_cuts_off() {
         "reported {}, measured {measured}",
         result.error
     );
+}
+
+/// The error profile is the run `simplify` makes, collapse by collapse: triangles going
+/// down, the error never going down, and its last entry the result.
+#[test]
+fn the_error_profile_follows_the_run_to_its_result() {
+    let mut mesh = sphere(12, 16);
+    for (i, p) in mesh.positions.iter_mut().enumerate() {
+        *p *= 1.0 + 0.02 * ((i * 7919 % 13) as f32 / 13.0);
+    }
+    let options = SimplifyOptions {
+        target: Target::Ratio(0.2),
+        ..SimplifyOptions::default()
+    };
+    let profile = error_profile(&mesh, &options).unwrap();
+    let result = simplify(&mesh, &options).unwrap();
+    assert!(profile.len() > 10);
+    assert!(profile
+        .windows(2)
+        .all(|w| w[1].0 < w[0].0 && w[1].1 >= w[0].1));
+    assert!(profile[0].0 < mesh.triangle_count());
+    assert_eq!(*profile.last().unwrap(), (result.triangles, result.error));
 }
