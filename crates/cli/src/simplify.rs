@@ -163,12 +163,15 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
         uv_weight: args.uv_weight,
         strict_orientation: args.strict_orientation,
     };
+    // Sharing a triangle budget among objects first runs each of them once to plan.
+    let planning = matches!(target, Target::Triangles(_)) && scene.objects.len() > 1;
+    let bar = progress_bar(scene.triangle_count() * if planning { 2 } else { 1 });
     let shares = match target {
-        Target::Triangles(n) => share_by_error(scene, n, &base)?,
+        Target::Triangles(n) if planning => share_by_error(scene, n, &base, &bar)?,
+        Target::Triangles(n) => vec![n; scene.objects.len()],
         _ => Vec::new(),
     };
     let mut result = scene.clone();
-    let bar = progress_bar(scene.triangle_count());
     for (i, object) in result.objects.iter_mut().enumerate() {
         let object_target = match target {
             Target::Triangles(_) => Target::Triangles(shares[i]),
@@ -238,15 +241,13 @@ fn share_by_error(
     scene: &Scene,
     total: usize,
     base: &SimplifyOptions,
+    bar: &ProgressBar,
 ) -> anyhow::Result<Vec<usize>> {
     let mut shares: Vec<usize> = scene
         .objects
         .iter()
         .map(|o| o.mesh.triangle_count())
         .collect();
-    if shares.len() < 2 {
-        return Ok(shares.iter().map(|_| total).collect());
-    }
     let scene_diagonal = scene.aabb().diagonal();
     // Every collapse of every object: (error in scene terms, object, triangles after).
     let mut steps = Vec::new();
@@ -260,8 +261,10 @@ fn share_by_error(
             target: Target::Triangles(0),
             ..*base
         };
+        bar.set_message(format!("planning: {}", object.name));
         let profile = error_profile(&object.mesh, &as_far_as_it_goes)
             .map_err(|e| simplify_error(e, &object.name))?;
+        bar.inc(object.mesh.triangle_count() as u64);
         for (triangles, error) in profile {
             steps.push((error * scale, i, triangles));
         }
