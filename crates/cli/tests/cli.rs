@@ -180,6 +180,13 @@ fn triangles_in(file: &str) -> u64 {
     report["triangles"].as_u64().unwrap()
 }
 
+/// `meshwalk compare --json` of `other` against `reference`.
+fn compare_report(reference: &str, other: &str) -> serde_json::Value {
+    let output = meshwalk(&["compare", "--json", reference, other]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    serde_json::from_str(&stdout(&output)).unwrap()
+}
+
 #[test]
 fn simplify_reaches_a_ratio_and_reports_it() {
     let Some(fandisk) = shared("models/fandisk.obj") else {
@@ -247,8 +254,6 @@ fn simplify_tears_seams_only_when_asked() {
     assert_eq!(triangles_in(&torn), 190);
 }
 
-/// The texture-aware cost keeps spot's texture steadier (the bench measures by how much)
-/// and refuses a negative weight in one line.
 /// `--triangles` on a scene shares the budget by error, not by size: a house of 83
 /// objects at a quarter of its triangles keeps its slabs and roofs (12 triangles each,
 /// which `--ratio 0.25` presses into tetrahedra) and takes the triangles from where they
@@ -259,12 +264,7 @@ fn simplify_shares_a_triangle_budget_among_objects_by_error() {
         return;
     };
     let dir = TempDir::new("share");
-    let hausdorff = |file: &str| {
-        let output = meshwalk(&["compare", &house, file, "--json"]);
-        assert!(output.status.success(), "{}", stderr(&output));
-        let report: serde_json::Value = serde_json::from_str(&stdout(&output)).unwrap();
-        report["hausdorff"].as_f64().unwrap()
-    };
+    let hausdorff = |file: &str| compare_report(&house, file)["hausdorff"].as_f64().unwrap();
     let (by_error, by_ratio) = (dir.join("by-error.glb"), dir.join("by-ratio.glb"));
     let budget = triangles_in(&house) / 4;
     let output = meshwalk(&[
@@ -291,6 +291,8 @@ fn simplify_shares_a_triangle_budget_among_objects_by_error() {
     );
 }
 
+/// The texture-aware cost keeps spot's texture steadier (the bench measures by how much)
+/// and refuses a negative weight in one line.
 #[test]
 fn simplify_weighs_the_texture_when_asked() {
     let Some(spot) = shared("models/spot.obj") else {
@@ -298,10 +300,9 @@ fn simplify_weighs_the_texture_when_asked() {
     };
     let dir = TempDir::new("uv-weight");
     let slide = |file: &str| {
-        let output = meshwalk(&["compare", &spot, file, "--json"]);
-        assert!(output.status.success(), "{}", stderr(&output));
-        let report: serde_json::Value = serde_json::from_str(&stdout(&output)).unwrap();
-        report["uv"]["reference_to_other"]["mean"].as_f64().unwrap()
+        compare_report(&spot, file)["uv"]["reference_to_other"]["mean"]
+            .as_f64()
+            .unwrap()
     };
     let mut slides = Vec::new();
     for weight in ["0", "0.3"] {
@@ -378,18 +379,13 @@ fn compare_measures_a_simplified_copy_and_nothing_for_the_same_model() {
         "optimal",
     ]);
     assert!(output.status.success(), "{}", stderr(&output));
-    let measure = |a: &str, b: &str| {
-        let output = meshwalk(&["compare", "--json", a, b]);
-        assert!(output.status.success(), "{}", stderr(&output));
-        serde_json::from_str::<serde_json::Value>(&stdout(&output)).unwrap()
-    };
-    let itself = measure(&spot, &spot);
+    let itself = compare_report(&spot, &spot);
     assert!(itself["hausdorff"].as_f64().unwrap() < 1e-9, "{itself}");
     // Spot is textured: the texture deviation is there, 0 for the same model.
     let uv_mean =
         |report: &serde_json::Value| report["uv"]["reference_to_other"]["mean"].as_f64().unwrap();
     assert!(uv_mean(&itself) < 1e-9, "{itself}");
-    let report = measure(&spot, &simplified);
+    let report = compare_report(&spot, &simplified);
     let hausdorff = report["hausdorff"].as_f64().unwrap();
     assert!(hausdorff > 0.0 && hausdorff < 0.01, "{hausdorff}");
     assert!(
@@ -397,8 +393,8 @@ fn compare_measures_a_simplified_copy_and_nothing_for_the_same_model() {
         "{report}"
     );
     assert_eq!(
-        measure(&spot, &simplified),
-        measure(&spot, &simplified),
+        compare_report(&spot, &simplified),
+        compare_report(&spot, &simplified),
         "seeded: same figures"
     );
 }

@@ -165,25 +165,34 @@ fn weighing_inner_features_keeps_more_of_fandisk_s_creases() {
 /// Positions (as bits) of the vertices on an edge whose two faces meet at more than
 /// `angle_deg`, edges matched by position so that attribute seams do not split them.
 fn crease_vertex_positions(mesh: &IndexedMesh, angle_deg: f32) -> HashSet<[u32; 3]> {
+    let cos = angle_deg.to_radians().cos();
+    edge_normals(mesh)
+        .into_iter()
+        .filter(|(_, n)| n.len() == 2 && n[0].dot(n[1]) < cos)
+        .flat_map(|((p, q), _)| [p, q])
+        .collect()
+}
+
+/// A position as the bits of its coordinates.
+type PositionKey = [u32; 3];
+
+/// The unit normals of the faces on each edge, edges matched by position (ends in
+/// order) so that attribute seams do not split them.
+fn edge_normals(mesh: &IndexedMesh) -> HashMap<(PositionKey, PositionKey), Vec<Vec3>> {
     let key = |v: u32| mesh.positions[v as usize].to_array().map(f32::to_bits);
-    let mut normals_of_edge: HashMap<([u32; 3], [u32; 3]), Vec<Vec3>> = HashMap::new();
+    let mut normals: HashMap<_, Vec<Vec3>> = HashMap::new();
     for t in mesh.indices.chunks_exact(3) {
         let [a, b, c] = [t[0], t[1], t[2]].map(|v| mesh.positions[v as usize]);
         let normal = (b - a).cross(c - a).normalize_or_zero();
         for k in 0..3 {
             let (p, q) = (key(t[k]), key(t[(k + 1) % 3]));
-            normals_of_edge
+            normals
                 .entry((p.min(q), p.max(q)))
                 .or_default()
                 .push(normal);
         }
     }
-    let cos = angle_deg.to_radians().cos();
-    normals_of_edge
-        .into_iter()
-        .filter(|(_, n)| n.len() == 2 && n[0].dot(n[1]) < cos)
-        .flat_map(|((p, q), _)| [p, q])
-        .collect()
+    normals
 }
 
 /// The 1 % cases, where meshoptimizer stops at 108 of teapot's 63 triangles and
@@ -236,14 +245,9 @@ struct Borders {
 
 impl Borders {
     fn of(mesh: &IndexedMesh) -> Borders {
-        let key = |v: u32| mesh.positions[v as usize].to_array().map(f32::to_bits);
-        let mut uses: HashMap<([u32; 3], [u32; 3]), usize> = HashMap::new();
-        for t in mesh.indices.chunks_exact(3) {
-            for k in 0..3 {
-                let (p, q) = (key(t[k]), key(t[(k + 1) % 3]));
-                *uses.entry((p.min(q), p.max(q))).or_default() += 1;
-            }
-        }
+        let uses: HashMap<_, usize> = (edge_normals(mesh).into_iter())
+            .map(|(edge, normals)| (edge, normals.len()))
+            .collect();
         let vertices_on_edges: HashSet<[u32; 3]> = uses.keys().flat_map(|&(p, q)| [p, q]).collect();
         let on_border: HashSet<[u32; 3]> = (uses.iter())
             .filter(|&(_, &n)| n != 2)
