@@ -59,6 +59,7 @@ struct Topology {
     boundary_edges: usize,
     non_manifold_edges: usize,
     degenerate_triangles: usize,
+    duplicate_triangles: usize,
     duplicate_vertices: usize,
     unreferenced_vertices: usize,
 }
@@ -132,6 +133,7 @@ fn add(total: &mut Topology, stats: &TopologyStats) {
     total.boundary_edges += stats.boundary_edges;
     total.non_manifold_edges += stats.non_manifold_edges;
     total.degenerate_triangles += stats.degenerate_triangles;
+    total.duplicate_triangles += stats.duplicate_triangles;
     total.duplicate_vertices += stats.duplicate_vertices;
     total.unreferenced_vertices += stats.unreferenced_vertices;
 }
@@ -184,10 +186,11 @@ fn print_text(out: &mut impl Write, report: &Report, all: bool) -> std::io::Resu
     writeln!(
         out,
         "  topology    {} boundary edges, {} non-manifold edges, {} degenerate triangles, \
-         {} duplicate vertices, {} unreferenced vertices",
+         {} duplicate triangles, {} duplicate vertices, {} unreferenced vertices",
         t.boundary_edges,
         t.non_manifold_edges,
         t.degenerate_triangles,
+        t.duplicate_triangles,
         t.duplicate_vertices,
         t.unreferenced_vertices
     )?;

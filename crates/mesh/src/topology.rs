@@ -20,6 +20,10 @@ pub struct TopologyStats {
     pub boundary_edges: usize,
     /// Edges used by more than two triangles.
     pub non_manifold_edges: usize,
+    /// Triangles over the same three positions as an earlier one, in either winding: a
+    /// surface folded flat onto itself (a simplifier that ignores the link condition
+    /// makes them).
+    pub duplicate_triangles: usize,
 }
 
 /// Counts the connectivity facts of `mesh`.
@@ -29,6 +33,7 @@ pub fn topology_stats(mesh: &IndexedMesh) -> TopologyStats {
     let mut referenced = vec![false; mesh.positions.len()];
     let mut degenerate_triangles = 0;
     let mut edges = Vec::with_capacity(mesh.indices.len());
+    let mut faces = Vec::with_capacity(mesh.triangle_count());
     for [a, b, c] in mesh.triangles() {
         for i in [a, b, c] {
             referenced[i as usize] = true;
@@ -40,7 +45,12 @@ pub fn topology_stats(mesh: &IndexedMesh) -> TopologyStats {
             continue;
         }
         edges.extend([edge_key(wa, wb), edge_key(wb, wc), edge_key(wc, wa)]);
+        let mut corners = [wa, wb, wc];
+        corners.sort_unstable();
+        faces.push(corners);
     }
+    faces.sort_unstable();
+    let duplicate_triangles = faces.chunk_by(|a, b| a == b).map(|run| run.len() - 1).sum();
     edges.sort_unstable();
     let (mut boundary_edges, mut non_manifold_edges) = (0, 0);
     for run in edges.chunk_by(|a, b| a == b) {
@@ -57,6 +67,7 @@ pub fn topology_stats(mesh: &IndexedMesh) -> TopologyStats {
         degenerate_triangles,
         boundary_edges,
         non_manifold_edges,
+        duplicate_triangles,
     }
 }
 
@@ -157,5 +168,18 @@ mod tests {
         let stats = topology_stats(&mesh);
         assert_eq!(stats.non_manifold_edges, 1);
         assert_eq!(stats.degenerate_triangles, 1);
+        assert_eq!(stats.duplicate_triangles, 0);
+    }
+
+    #[test]
+    fn a_face_repeated_in_either_winding_is_a_duplicate() {
+        let mut mesh = square_with_seam();
+        // Triangle 0 1 4 again, reversed, and through the seam's other copy of 4: the
+        // diagonal 0–2 now carries three triangles.
+        mesh.indices.extend([0, 2, 1]);
+        let stats = topology_stats(&mesh);
+        assert_eq!(stats.duplicate_triangles, 1);
+        assert_eq!(stats.non_manifold_edges, 1);
+        assert_eq!(stats.boundary_edges, 2);
     }
 }

@@ -14,7 +14,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use meshwalk_mesh::{IndexedMesh, Origin};
+use meshwalk_mesh::{topology_stats, IndexedMesh, Origin};
 use meshwalk_simplify::{
     compare, simplify, CompareOptions, Placement, Simplified, SimplifyOptions, Target,
 };
@@ -359,10 +359,10 @@ fn main() {
     let mut table = String::new();
     // The first 14 columns are read by other tools: new columns go after them.
     table.push_str(
-        "| model | target | meshwalk tris | meshwalk ms | meshopt tris | meshopt ms | time ratio | meshwalk Hausdorff % | meshopt Hausdorff % | meshwalk mean % | meshopt mean % | optimal ms | optimal Hausdorff % | optimal mean % | Open3D tris | Open3D ms | Open3D Hausdorff % | Open3D mean % |\n",
+        "| model | target | meshwalk tris | meshwalk ms | meshopt tris | meshopt ms | time ratio | meshwalk Hausdorff % | meshopt Hausdorff % | meshwalk mean % | meshopt mean % | optimal ms | optimal Hausdorff % | optimal mean % | Open3D tris | Open3D ms | Open3D Hausdorff % | Open3D mean % | meshopt folded faces |\n",
     );
     table.push_str(
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     let dir = open3d_dir();
     let open3d = match Open3d::load(dir.clone()) {
@@ -392,6 +392,9 @@ fn main() {
     let compare_options = CompareOptions::default();
     let (mut endpoint_vs_meshopt, mut optimal_vs_open3d) = (Tally::default(), Tally::default());
     let mut optimal_faster = Tally::default();
+    // Rows where meshopt's output folds faces onto others: its collapses keep no link
+    // condition, ours do (and a test holds every output to none).
+    let mut folded_rows = Vec::new();
     for name in MODELS {
         let Some((mesh, origin)) = load(name) else {
             continue;
@@ -447,6 +450,10 @@ fn main() {
             let their_quality = compare(&mesh, &theirs, &compare_options);
             let optimal_quality = compare(&mesh, &optimal.mesh, &compare_options);
             endpoint_vs_meshopt.add(our_quality.hausdorff, their_quality.hausdorff);
+            let their_folds = topology_stats(&theirs).duplicate_triangles;
+            if their_folds > 0 {
+                folded_rows.push(format!("{name} {:.0} %", ratio * 100.0));
+            }
             let mut row = format!(
                 "| {name} | {:.0} % | {} | {our_ms:.2} | {} | {their_ms:.2} | {:.2} | {:.4} | {:.4} | {:.4} | {:.4} | {optimal_ms:.2} | {:.4} | {:.4} |",
                 ratio * 100.0,
@@ -468,7 +475,7 @@ fn main() {
                     optimal_vs_open3d.add(optimal_quality.hausdorff, peer.hausdorff);
                     optimal_faster.add(optimal_ms, peer.ms);
                     row.push_str(&format!(
-                        " {} | {:.2} | {:.4} | {:.4} |\n",
+                        " {} | {:.2} | {:.4} | {:.4} |",
                         peer.triangles,
                         peer.ms,
                         peer.hausdorff * 100.0,
@@ -477,10 +484,11 @@ fn main() {
                 }
                 Some(Err(why)) => {
                     eprintln!("Open3D cells empty: {why}");
-                    row.push_str(" — | — | — | — |\n");
+                    row.push_str(" — | — | — | — |");
                 }
-                None => row.push_str(" — | — | — | — |\n"),
+                None => row.push_str(" — | — | — | — |"),
             }
+            row.push_str(&format!(" {their_folds} |\n"));
             print!("{row}");
             table.push_str(&row);
         }
@@ -499,9 +507,15 @@ fn main() {
             optimal_faster.rows
         )
     };
+    let folded = if folded_rows.is_empty() {
+        "none".to_string()
+    } else {
+        folded_rows.join(", ")
+    };
     let summary = format!(
         "Verdict (unrounded Hausdorff): meshwalk endpoint Hausdorff ≤ meshopt's: {} of {} rows. \
-         {open3d_summary}\n",
+         {open3d_summary} Rows where meshopt folds faces onto others (triangles repeating \
+         another's three corners, which the link condition refuses meshwalk): {folded}.\n",
         endpoint_vs_meshopt.wins, endpoint_vs_meshopt.rows
     );
     print!("\n{summary}");
@@ -529,7 +543,10 @@ fn main() {
          % of the original's bbox diagonal. Time ratio = meshwalk / meshopt (≤ 1 is faster). \
          meshwalk columns: endpoint placement (half-edge collapse, the default); optimal: \
          `Placement::Optimal` (full collapse, eq. 5), timed in the same interleaved runs. \
-         {open3d_note}\n\n\
+         {open3d_note} meshopt folded faces: triangles of meshopt's output that repeat \
+         another's three corners (`topology_stats`' duplicate triangles), the surface folded \
+         flat onto itself; meshwalk refuses such collapses (the link condition), and a test \
+         holds its every output to none.\n\n\
          Machine: {}. (A shared machine; absolute times vary run to run, ratios less.)\n\n{table}\n{summary}\n{texture}",
         compare_options.area_samples,
         machine()

@@ -1,5 +1,6 @@
 //! The shared real models at 50 / 25 / 10 %: targets reached (or the reason why not),
-//! valid meshes without NaN, and watertight models staying watertight.
+//! valid meshes without NaN, no face folded onto another, and watertight models staying
+//! watertight.
 
 mod common;
 
@@ -56,8 +57,15 @@ fn shared_models_reach_50_25_10_percent_validly() {
                 "{name} at {ratio}: {:?}",
                 result.stop
             );
+            let after = topology_stats(&result.mesh);
+            // meshoptimizer, which has no link condition, folds 10 of beetle's 512
+            // triangles at 25 % onto others.
+            assert!(
+                after.duplicate_triangles <= before.duplicate_triangles,
+                "{name} at {ratio} {placement:?}: {} faces folded onto others",
+                after.duplicate_triangles
+            );
             if watertight {
-                let after = topology_stats(&result.mesh);
                 assert_eq!(after.boundary_edges, 0, "{name} at {ratio} opened");
                 assert_eq!(after.non_manifold_edges, 0, "{name} at {ratio} pinched");
             }
