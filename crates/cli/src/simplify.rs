@@ -38,7 +38,8 @@ pub struct SimplifyArgs {
     #[arg(long, group = "target")]
     pub max_error: Option<f32>,
     /// Several levels in one run, each simplified from the previous: fractions of the
-    /// original's triangles, decreasing (e.g. 0.5,0.25,0.1).
+    /// original's triangles, decreasing (e.g. 0.5,0.25,0.1). On a scene of many objects
+    /// each level's triangles are shared by error, as with `--triangles`.
     #[arg(long, group = "target", value_delimiter = ',')]
     pub lods: Option<Vec<f32>>,
     /// The paper's W_a: how much costlier it is to move a vertex of the outline (a
@@ -98,13 +99,26 @@ pub enum PlacementArg {
 pub fn run(args: &SimplifyArgs) -> anyhow::Result<()> {
     let loaded = args.load.load(&args.input)?;
     let original = loaded.scene;
+    let shared = original.objects.len() > 1;
     match &args.lods {
         Some(ratios) => {
             check_lod_ratios(ratios)?;
+            // On a scene every level's budget is shared by error, from one plan.
+            let plan = if shared {
+                Some(Plan::new(&original, args)?)
+            } else {
+                None
+            };
+            let total = original.triangle_count() as f64;
             let mut previous = (original.clone(), 1.0);
             for (level, &ratio) in ratios.iter().enumerate() {
-                let step = Target::Ratio(ratio / previous.1);
-                let simplified = simplify_scene(&previous.0, step, args)?;
+                let budget = match &plan {
+                    Some(plan) => {
+                        Budget::Shares(plan.shares((f64::from(ratio) * total).round() as usize))
+                    }
+                    None => Budget::Each(Target::Ratio(ratio / previous.1)),
+                };
+                let simplified = simplify_scene(&previous.0, &budget, args)?;
                 let output = level_path(&args.output, level + 1);
                 report(&original, &simplified, &output, args)?;
                 previous = (simplified, ratio);
@@ -116,7 +130,13 @@ pub fn run(args: &SimplifyArgs) -> anyhow::Result<()> {
                 (_, _, Some(e)) => Target::MaxError(e),
                 (ratio, _, _) => Target::Ratio(ratio.unwrap_or(0.5)),
             };
-            let simplified = simplify_scene(&original, target, args)?;
+            let budget = match target {
+                Target::Triangles(n) if shared => {
+                    Budget::Shares(Plan::new(&original, args)?.shares(n))
+                }
+                target => Budget::Each(target),
+            };
+            let simplified = simplify_scene(&original, &budget, args)?;
             report(&original, &simplified, &args.output, args)?;
         }
     }
@@ -142,15 +162,18 @@ fn level_path(output: &Path, level: usize) -> PathBuf {
     output.with_file_name(format!("{stem}-lod{level}.{extension}"))
 }
 
-/// Simplifies every object. A triangle budget is shared by the error each reduction
-/// costs (see [`share_by_error`]); an error bound relative to the scene becomes one
-/// relative to each object's own diagonal.
-fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow::Result<Scene> {
-    let started = Instant::now();
-    let mut worst_error = 0.0f32;
-    let mut short_of_target = Vec::new();
-    let scene_diagonal = scene.aabb().diagonal();
-    let base = SimplifyOptions {
+/// What each object of a scene is simplified to.
+enum Budget {
+    /// The same target for every object; an error bound relative to the scene becomes
+    /// one relative to each object's own diagonal.
+    Each(Target),
+    /// Each object's share of a triangle budget, in object order (see [`Plan`]).
+    Shares(Vec<usize>),
+}
+
+/// The simplifier's options from the command line, with `target`.
+fn base_options(args: &SimplifyArgs, target: Target) -> SimplifyOptions {
+    SimplifyOptions {
         target,
         feature_weight: args.feature_weight,
         inner_feature_weight: args.inner_feature_weight,
@@ -162,20 +185,21 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
         keep_seams: !args.tear_seams,
         uv_weight: args.uv_weight,
         strict_orientation: args.strict_orientation,
-    };
-    // Sharing a triangle budget among objects first runs each of them once to plan.
-    let planning = matches!(target, Target::Triangles(_)) && scene.objects.len() > 1;
-    let bar = progress_bar(scene.triangle_count() * if planning { 2 } else { 1 });
-    let shares = match target {
-        Target::Triangles(n) if planning => share_by_error(scene, n, &base, &bar)?,
-        Target::Triangles(n) => vec![n; scene.objects.len()],
-        _ => Vec::new(),
-    };
+    }
+}
+
+/// Simplifies every object to its part of `budget`.
+fn simplify_scene(scene: &Scene, budget: &Budget, args: &SimplifyArgs) -> anyhow::Result<Scene> {
+    let started = Instant::now();
+    let mut worst_error = 0.0f32;
+    let mut short_of_target = Vec::new();
+    let scene_diagonal = scene.aabb().diagonal();
+    let bar = progress_bar(scene.triangle_count(), "simplify");
     let mut result = scene.clone();
     for (i, object) in result.objects.iter_mut().enumerate() {
-        let object_target = match target {
-            Target::Triangles(_) => Target::Triangles(shares[i]),
-            Target::MaxError(e) => {
+        let object_target = match *budget {
+            Budget::Shares(ref shares) => Target::Triangles(shares[i]),
+            Budget::Each(Target::MaxError(e)) => {
                 let diagonal = object.mesh.aabb().diagonal();
                 Target::MaxError(if diagonal > 0.0 {
                     e * scene_diagonal / diagonal
@@ -183,12 +207,9 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
                     e
                 })
             }
-            ratio => ratio,
+            Budget::Each(target) => target,
         };
-        let options = SimplifyOptions {
-            target: object_target,
-            ..base
-        };
+        let options = base_options(args, object_target);
         bar.set_message(object.name.clone());
         let (before, triangles) = (bar.position(), object.mesh.triangle_count() as u64);
         // Within an object the simplifier reports its passes, so one huge scan moves too.
@@ -228,58 +249,68 @@ fn simplify_scene(scene: &Scene, target: Target, args: &SimplifyArgs) -> anyhow:
     Ok(result)
 }
 
-/// Shares a budget of `total` triangles among the scene's objects by the error each
-/// reduction costs, rather than by their size: every object is simplified once as far as
-/// it goes ([`error_profile`]), and each is then given the triangles it has where its
-/// error, as a fraction of the scene's diagonal, reaches the one threshold at which the
-/// scene fits the budget. A box that cannot lose a triangle without losing its shape
-/// keeps them, and a dense scan gives up what it can spare. (fzk_haus, a house of 83
-/// objects, at a quarter of its triangles: Hausdorff 0.98 % of its diagonal shared by
-/// error, 7.4 % shared by size, which pressed its 12-triangle floor slab and roofs into
-/// tetrahedra.) Deterministic: ties go in object order.
-fn share_by_error(
-    scene: &Scene,
-    total: usize,
-    base: &SimplifyOptions,
-    bar: &ProgressBar,
-) -> anyhow::Result<Vec<usize>> {
-    let mut shares: Vec<usize> = scene
-        .objects
-        .iter()
-        .map(|o| o.mesh.triangle_count())
-        .collect();
-    let scene_diagonal = scene.aabb().diagonal();
-    // Every collapse of every object: (error in scene terms, object, triangles after).
-    let mut steps = Vec::new();
-    for (i, object) in scene.objects.iter().enumerate() {
-        let scale = if scene_diagonal > 0.0 {
-            object.mesh.aabb().diagonal() / scene_diagonal
-        } else {
-            1.0
-        };
-        let as_far_as_it_goes = SimplifyOptions {
-            target: Target::Triangles(0),
-            ..*base
-        };
-        bar.set_message(format!("planning: {}", object.name));
-        let profile = error_profile(&object.mesh, &as_far_as_it_goes)
-            .map_err(|e| simplify_error(e, &object.name))?;
-        bar.inc(object.mesh.triangle_count() as u64);
-        for (triangles, error) in profile {
-            steps.push((error * scale, i, triangles));
+/// How to share a budget of triangles among a scene's objects by the error each reduction
+/// costs, rather than by their size: every object is simplified once as far as it goes
+/// ([`error_profile`]), and each is then given the triangles it has where its error, as
+/// a fraction of the scene's diagonal, reaches the one threshold at which the scene fits
+/// the budget. A box that cannot lose a triangle without losing its shape keeps them,
+/// and a dense scan gives up what it can spare. (fzk_haus, a house of 83 objects, at a
+/// quarter of its triangles: Hausdorff 0.98 % of its diagonal shared by error, 7.4 %
+/// shared by size, which pressed its 12-triangle floor slab and roofs into tetrahedra.)
+/// Deterministic: ties go in object order.
+struct Plan {
+    /// Each object's triangles before any collapse.
+    counts: Vec<usize>,
+    /// Every collapse of every object, as (error in scene terms, object, triangles after),
+    /// in the order the budget gives them up.
+    steps: Vec<(f32, usize, usize)>,
+}
+
+impl Plan {
+    fn new(scene: &Scene, args: &SimplifyArgs) -> anyhow::Result<Plan> {
+        let counts: Vec<usize> = scene
+            .objects
+            .iter()
+            .map(|o| o.mesh.triangle_count())
+            .collect();
+        let bar = progress_bar(scene.triangle_count(), "plan");
+        let scene_diagonal = scene.aabb().diagonal();
+        let as_far_as_it_goes = base_options(args, Target::Triangles(0));
+        let mut steps = Vec::new();
+        for (i, object) in scene.objects.iter().enumerate() {
+            let scale = if scene_diagonal > 0.0 {
+                object.mesh.aabb().diagonal() / scene_diagonal
+            } else {
+                1.0
+            };
+            bar.set_message(object.name.clone());
+            let profile = error_profile(&object.mesh, &as_far_as_it_goes)
+                .map_err(|e| simplify_error(e, &object.name))?;
+            bar.inc(object.mesh.triangle_count() as u64);
+            for (triangles, error) in profile {
+                steps.push((error * scale, i, triangles));
+            }
         }
+        bar.finish_and_clear();
+        // An object's errors never decrease along its collapses, so this keeps its order.
+        steps.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(b.2.cmp(&a.2)));
+        Ok(Plan { counts, steps })
     }
-    // An object's errors never decrease along its collapses, so this keeps its order.
-    steps.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(b.2.cmp(&a.2)));
-    let mut sum: usize = shares.iter().sum();
-    for (_, i, triangles) in steps {
-        if sum <= total {
-            break;
+
+    /// Each object's share of `total` triangles. A smaller total never gives an object
+    /// more, so the levels of a LOD chain can each be simplified from the one before.
+    fn shares(&self, total: usize) -> Vec<usize> {
+        let mut shares = self.counts.clone();
+        let mut sum: usize = shares.iter().sum();
+        for &(_, i, triangles) in &self.steps {
+            if sum <= total {
+                break;
+            }
+            sum -= shares[i] - triangles;
+            shares[i] = triangles;
         }
-        sum -= shares[i] - triangles;
-        shares[i] = triangles;
+        shares
     }
-    Ok(shares)
 }
 
 /// What went wrong simplifying `object`: a bad option is the command line's fault, named
@@ -303,9 +334,9 @@ fn flag(option: &str) -> String {
     }
 }
 
-/// A bar over the input's triangles, drawn only on a terminal (so logs and tests see
-/// just the summary).
-fn progress_bar(triangles: usize) -> ProgressBar {
+/// A bar over the input's triangles for the step `name`, drawn only on a terminal (so
+/// logs and tests see just the summary).
+fn progress_bar(triangles: usize, name: &str) -> ProgressBar {
     let target = if std::io::stderr().is_terminal() {
         ProgressDrawTarget::stderr()
     } else {
@@ -313,9 +344,11 @@ fn progress_bar(triangles: usize) -> ProgressBar {
     };
     let bar = ProgressBar::with_draw_target(Some(triangles as u64), target);
     bar.set_style(
-        ProgressStyle::with_template("simplify [{bar:30}] {percent:>3}% {elapsed} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
+        ProgressStyle::with_template(&format!(
+            "{name:<8} [{{bar:30}}] {{percent:>3}}% {{elapsed}} {{msg}}"
+        ))
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> "),
     );
     bar.enable_steady_tick(Duration::from_millis(200));
     bar

@@ -291,6 +291,50 @@ fn simplify_shares_a_triangle_budget_among_objects_by_error() {
     );
 }
 
+/// `--lods` on a scene shares each level's triangles by error too: the house's first
+/// two levels (a half and a quarter) come within 1 % of their budgets at under a quarter
+/// of the Hausdorff error that `--ratio` reaches per object (0.06 % against 6.9 % at a
+/// half), and each level is coarser than the one before.
+#[test]
+fn simplify_shares_every_lod_level_by_error() {
+    let Some(house) = shared("scenes/fzk_haus/fzk_haus.obj") else {
+        return;
+    };
+    let dir = TempDir::new("share-lods");
+    let hausdorff = |file: &str| compare_report(&house, file)["hausdorff"].as_f64().unwrap();
+    let output = meshwalk(&[
+        "simplify",
+        &house,
+        &dir.join("house.glb"),
+        "--lods",
+        "0.5,0.25",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let total = triangles_in(&house);
+    let mut previous = total;
+    for (level, ratio) in [(1, "0.5"), (2, "0.25")] {
+        let lod = dir.join(&format!("house-lod{level}.glb"));
+        let per_object = dir.join(&format!("per-object-{ratio}.glb"));
+        let output = meshwalk(&["simplify", &house, &per_object, "--ratio", ratio]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        let (kept, budget) = (
+            triangles_in(&lod),
+            (ratio.parse::<f64>().unwrap() * total as f64) as u64,
+        );
+        assert!(
+            kept <= budget + budget / 100 && kept < previous,
+            "level {level}: {kept} of {budget}"
+        );
+        let (by_error, by_size) = (hausdorff(&lod), hausdorff(&per_object));
+        eprintln!("house level {level}: {kept} triangles, Hausdorff {by_error:.4}; per object {by_size:.4}");
+        assert!(
+            by_error < by_size / 4.0,
+            "level {level}: {by_error} vs {by_size}"
+        );
+        previous = kept;
+    }
+}
+
 /// The texture-aware cost keeps spot's texture steadier (the bench measures by how much)
 /// and refuses a negative weight in one line.
 #[test]
