@@ -35,10 +35,9 @@ pub(crate) struct Level {
 /// component of diagonal `d` that vanishes is at most `d` from the surface that stays.
 /// `error_m` accumulates each step's error in metres: the distance from level 0 is at
 /// most the sum of the steps' distances (triangle inequality). A step's error is the one
-/// the simplifier reports, an estimate: `compare` measures up to 1.3 times it with the
-/// default placement (`the_reported_error_is_what_compare_measures`), so the sum is a
-/// close guide for choosing a level, not a strict bound (with optimal placement, up to
-/// twice it).
+/// the simplifier reports, an estimate: `compare` measures up to 1.25 times it with
+/// either placement (`the_reported_error_is_what_compare_measures`), so the sum is a
+/// close guide for choosing a level, not a strict bound.
 ///
 /// `base` gives every step's options but its target and seam handling, which each step
 /// sets itself.

@@ -11,7 +11,9 @@
 //!    were ranked — and counting it again made every collapse onto a vertex that had
 //!    already absorbed others look dear (meshoptimizer ranks the same way). The winner
 //!    costs at least its *lift*, the squared distance from x to the planes of the faces
-//!    it makes (see [`Engine::lift_of`]): the quadric alone lets a tip be cut off. A
+//!    it makes (see [`Engine::lift_of`]): the quadric alone lets a tip be cut off; and
+//!    at least half the drift that x has accumulated plus half its own (see
+//!    [`Engine::with_drift`]): the quadric alone lets small moves add up along a chain. A
 //!    border vertex may only slide along its boundary; a vertex where boundaries meet or
 //!    end does not move at all (see `classify`);
 //! 3. sorts the proposals by cost (radix sort on the f32 bits: exact order up to f32,
@@ -78,6 +80,14 @@ const MAX_TRIES: usize = 8;
 /// which the pass's goal would be met if none were locked (meshoptimizer's factor): with
 /// about a third of proposals locked by earlier ones, the goal's cost is reached early.
 const PASS_ERROR_FACTOR: f32 = 1.0;
+
+/// How much of a vertex's accumulated drift its next collapse is charged (see
+/// [`Engine::with_drift`]). Measured with `compare`, our Hausdorff over meshoptimizer's
+/// on eight shared models at 50, 25 and 10 % (geometric mean, and the cells no worse):
+/// 0.644 and 20 of 24 without; 0.640 and 21 at 0.45 and 0.5 (bunny at 10 % passes,
+/// 0.208 → 0.176 % against 0.200 %); 0.644 and 20 at 0.35, 0.660 and 20 at 0.6, 0.651
+/// and 19 at 0.75. Only the late collapses of a run change: at 50 % no model's error does.
+const DRIFT_WEIGHT: f32 = 0.5;
 
 /// Fewest proposals that [`Engine::sort_proposals`] radix-sorts.
 const RADIX_SORT_MIN: usize = 4096;
@@ -223,6 +233,9 @@ pub(crate) struct Engine {
     w_fan: Vec<(u32, u32, u32)>,
     record: bool,
     log: Vec<Undo>,
+    /// Each vertex's accumulated drift: over the chains of collapses merged into it, the
+    /// largest sum of their squared costs (see [`Engine::with_drift`]).
+    drift2: Vec<f32>,
 }
 
 impl Engine {
@@ -320,6 +333,7 @@ impl Engine {
             min_height2: min_height2(&topo),
             record: settings.record,
             log: Vec::new(),
+            drift2: vec![0.0; n],
             topo,
         }
     }
@@ -459,7 +473,7 @@ impl Engine {
     /// regardless.
     #[inline]
     fn cost(&self, x: u32, y: u32) -> (f32, f32) {
-        let (_, raw) = self.placement(x, y);
+        let raw = self.with_drift(x, self.placement(x, y).1);
         (self.key(x, raw), raw)
     }
 
@@ -514,6 +528,20 @@ impl Engine {
         } else {
             lift + uv
         }
+    }
+
+    /// The raw cost `raw` of a collapse of x with x's accumulated drift counted: at least
+    /// [`DRIFT_WEIGHT`] × (x's drift + `raw`). A vertex removed early is represented
+    /// afterwards only by its planes in the quadric of the vertex it went to, diluted
+    /// among all the others there; each later collapse of that vertex moves the surface
+    /// by its own small cost, and along a chain the moves add up (bunny at 10 %: a vertex
+    /// three collapses deep, of 0.04, 0.10 and 0.11 % of the diagonal each, ended 0.21 %
+    /// from the result, above every collapse's reported error). Summing the squared
+    /// steps assumes that they point in unrelated directions, and the weight that the
+    /// quadric already sees part of them.
+    #[inline]
+    fn with_drift(&self, x: u32, raw: f32) -> f32 {
+        raw.max(DRIFT_WEIGHT * (self.drift2[x as usize] + raw))
     }
 
     /// The key of a collapse of x with raw cost `raw` (see [`Engine::cost`]).
@@ -630,7 +658,7 @@ impl Engine {
         } else {
             0.0
         };
-        let raw = self.lifted(x, best, placed, raw);
+        let raw = self.with_drift(x, self.lifted(x, best, placed, raw));
         let key = self.key(x, raw);
         key.is_finite().then_some(Proposal {
             key,
@@ -934,6 +962,10 @@ impl Engine {
         }
         self.max_cost_done = self.max_cost_done.max(reported);
         self.max_key_done = self.max_key_done.max(key);
+        // The collapse's own step, without w's drift: what moves the surface now.
+        let step2 = self.placement(w, u).1.max(self.lift);
+        let drift2 = self.drift2[w as usize] + step2;
+        self.drift2[u as usize] = self.drift2[u as usize].max(drift2);
         let t = self.origin[u as usize] - self.origin[w as usize];
         let qw = self.quadric[w as usize].moved(t);
         self.quadric[u as usize].add(&qw);

@@ -236,10 +236,11 @@ pub struct Simplified {
     /// the faces the collapse makes if that is more (feature weight not applied; a
     /// vertex on a feature counts its distance from the nearest of those triangles, and a
     /// full collapse each endpoint's mean squared distance from its own merged planes at
-    /// the new position). With the default placement, `compare`'s Hausdorff
-    /// distance on the shared models is at most 30 % above it; with
-    /// [`Placement::Optimal`], whose moved vertices drag along unseen what they absorbed
-    /// before, up to twice it (teapot at 10 %). 0 when nothing collapsed or everything
+    /// the new position), and at least half the moved vertex's accumulated drift (the
+    /// costs of the collapses merged into it, summed in squares) plus half its own.
+    /// `compare`'s Hausdorff distance on the shared models is at most 25 % above it with
+    /// either placement (rocker-arm at 25 %; before the drift counted, twice it with
+    /// [`Placement::Optimal`], teapot at 10 %). 0 when nothing collapsed or everything
     /// collapsed within planes.
     pub error: f32,
     /// Whether the target was met: the triangle count for [`Target::Ratio`] and

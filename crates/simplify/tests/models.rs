@@ -102,13 +102,12 @@ fn progressive_streams_rebuild_shared_models_exactly() {
 }
 
 /// The error a run reports is the error a user measures: `compare`'s Hausdorff distance
-/// of the result from the input is at most 30 % above `Simplified::error` with the
-/// default placement, so that `--max-error` means what it says (bunny at 10 % comes
-/// nearest, 1.26). (Ranked by the quadric alone, which does not see a tip being cut off,
-/// it was up to 2.8 times the reported error.) A full collapse also drags along, unseen,
-/// what its moved vertex absorbed before; there the measured error reaches 2.0 times the
-/// reported one (teapot at 10 %; 1.6 when full collapses were ranked with α = 1/2,
-/// which lost beetle at 10 % to Open3D).
+/// of the result from the input is at most 30 % above `Simplified::error` with either
+/// placement, so that `--max-error` means what it says (rocker-arm at 25 % comes
+/// nearest, 1.24). (Ranked by the quadric alone, which does not see a tip being cut off,
+/// it was up to 2.8 times the reported error; and before a collapse counted the drift
+/// its vertex had accumulated, what a moved vertex had absorbed came along unseen, up to
+/// 2.0 times with optimal placement at teapot 10 %.)
 #[test]
 fn the_reported_error_is_what_compare_measures() {
     let sampling = CompareOptions {
@@ -120,7 +119,7 @@ fn the_reported_error_is_what_compare_measures() {
         if all_seams(name).is_some() {
             continue;
         }
-        for (placement, most) in [(Placement::Endpoint, 1.3), (Placement::Optimal, 2.1)] {
+        for placement in [Placement::Endpoint, Placement::Optimal] {
             for ratio in [0.25, 0.1] {
                 let options = SimplifyOptions {
                     target: Target::Ratio(ratio),
@@ -130,7 +129,7 @@ fn the_reported_error_is_what_compare_measures() {
                 let result = simplify(&mesh, &options).unwrap();
                 let measured = compare(&mesh, &result.mesh, &sampling).hausdorff;
                 assert!(
-                    measured <= most * result.error,
+                    measured <= 1.3 * result.error,
                     "{name} at {ratio}, {placement:?}: reported {}, measured {measured}",
                     result.error
                 );
