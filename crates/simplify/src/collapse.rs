@@ -497,7 +497,7 @@ impl Engine {
         for &e in self.fans.of(x) {
             if e.next != y && e.prev != y {
                 let (pa, pb) = (position[e.next as usize], position[e.prev as usize]);
-                lift = lift.max(height2((pa - p).cross(pb - p), px - p));
+                lift = larger(lift, height2((pa - p).cross(pb - p), px - p));
             }
         }
         lift
@@ -860,7 +860,7 @@ impl Engine {
             if turns_away(source_normal[(c / 3) as usize], normal) || !faces_input(pa, pb) {
                 return false;
             }
-            lift = lift.max(height2(normal, pw - p));
+            lift = larger(lift, height2(normal, pw - p));
         }
         // A full collapse moves u too: its triangles off the edge must not flip either.
         if p != pu {
@@ -880,7 +880,7 @@ impl Engine {
                 {
                     return false;
                 }
-                lift = lift.max(height2(normal, pu - p));
+                lift = larger(lift, height2(normal, pu - p));
             }
         }
         self.lift = lift;
@@ -1470,6 +1470,18 @@ fn uv_quadrics(topo: &Topology, uvs: Option<&[Vec2]>, uv_weight: f32) -> Vec<UvQ
     quadric
 }
 
+/// The larger of `a` and `b`, or `a` if `b` is NaN: `a.max(b)` for an `a` that is never
+/// NaN, in one `maxss`, where `f32::max` spends five more instructions on NaN in the
+/// loops over every fan triangle of every proposal and check.
+#[inline(always)]
+fn larger(a: f32, b: f32) -> f32 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
 /// Squared height over a plane with (scaled) normal `normal` of the point `offset` from
 /// a point of the plane; 0 if the normal is zero.
 #[inline]
@@ -1510,10 +1522,10 @@ fn moved_face(pw: Vec3, p: Vec3, pa: Vec3, pb: Vec3, min_height2: f32) -> Option
     let (ea, eb) = (pa - p, pb - p);
     let after = ea.cross(eb);
     let l1 = after.length_squared();
-    let longest = ea
-        .length_squared()
-        .max(eb.length_squared())
-        .max((pb - pa).length_squared());
+    let longest = larger(
+        larger(ea.length_squared(), eb.length_squared()),
+        (pb - pa).length_squared(),
+    );
     if l1 <= DEGENERATE_AREA2 || l1 <= min_height2 * longest {
         return None;
     }

@@ -27,6 +27,18 @@ use meshwalk_geom::{DVec3, Vec2, Vec3};
 /// Points [`Quadric::eval_lanes`] evaluates at once: eight f32 lanes, two SSE registers.
 pub(crate) const LANES: usize = 8;
 
+/// `x`, or 0 if it is negative (or NaN): `x.max(0.0)`'s result in one `maxss`, where
+/// `f32::max` spends five more instructions on NaN in a loop that evaluates every
+/// candidate collapse.
+#[inline]
+fn non_negative(x: f32) -> f32 {
+    if x > 0.0 {
+        x
+    } else {
+        0.0
+    }
+}
+
 /// The symmetric 4×4 matrix Σ wᵢ pᵢ pᵢᵀ in its 10 distinct coefficients, plus Σ wᵢ, in
 /// the frame of one vertex (see the module notes).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -138,7 +150,7 @@ impl Quadric {
     ) -> [f32; LANES] {
         let mut out = [0.0; LANES];
         for k in 0..LANES {
-            out[k] = self.raw_at(x[k], y[k], z[k]).max(0.0);
+            out[k] = non_negative(self.raw_at(x[k], y[k], z[k]));
         }
         out
     }
@@ -147,7 +159,7 @@ impl Quadric {
     /// to the planes. Clamped at 0, since rounding can take a true 0 slightly negative.
     #[inline]
     pub(crate) fn eval(&self, v: Vec3) -> f32 {
-        self.raw(v).max(0.0)
+        non_negative(self.raw(v))
     }
 
     /// [`Quadric::eval`] divided by the weight: a weighted mean squared distance. (The
