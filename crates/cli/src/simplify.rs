@@ -254,9 +254,10 @@ fn simplify_scene(scene: &Scene, budget: &Budget, args: &SimplifyArgs) -> anyhow
 /// a fraction of the scene's diagonal, reaches the one threshold at which the scene fits
 /// the budget. A box that cannot lose a triangle without losing its shape keeps them,
 /// and a dense scan gives up what it can spare. (fzk_haus, a house of 83 objects, at a
-/// quarter of its triangles: Hausdorff 0.98 % of its diagonal shared by error, 7.4 %
-/// shared by size, which pressed its 12-triangle floor slab and roofs into tetrahedra.)
-/// Deterministic: ties go in object order.
+/// quarter of its triangles: Hausdorff 0.23 % of its diagonal shared by error, 7.4 %
+/// shared by size, which pressed its 12-triangle floor slab and roofs into tetrahedra;
+/// 0.98 % when the profiles were taken in `simplify`'s own passes, which said far more
+/// error than a run to each count reaches.) Deterministic: ties go in object order.
 struct Plan {
     /// Each object's triangles before any collapse.
     counts: Vec<usize>,

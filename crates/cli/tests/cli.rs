@@ -257,7 +257,7 @@ fn simplify_tears_seams_only_when_asked() {
 /// `--triangles` on a scene shares the budget by error, not by size: a house of 83
 /// objects at a quarter of its triangles keeps its slabs and roofs (12 triangles each,
 /// which `--ratio 0.25` presses into tetrahedra) and takes the triangles from where they
-/// can be spared.
+/// can be spared, at under a tenth of the error (0.23 % of the diagonal against 7.4 %).
 #[test]
 fn simplify_shares_a_triangle_budget_among_objects_by_error() {
     let Some(house) = shared("scenes/fzk_haus/fzk_haus.obj") else {
@@ -286,15 +286,16 @@ fn simplify_shares_a_triangle_budget_among_objects_by_error() {
         triangles_in(&by_ratio)
     );
     assert!(
-        shared_by_error < per_object / 4.0,
+        shared_by_error < per_object / 10.0,
         "{shared_by_error} vs {per_object}"
     );
 }
 
 /// `--lods` on a scene shares each level's triangles by error too: the house's first
-/// two levels (a half and a quarter) come within 1 % of their budgets at under a quarter
-/// of the Hausdorff error that `--ratio` reaches per object (0.06 % against 6.9 % at a
-/// half), and each level is coarser than the one before.
+/// two levels (a half and a quarter) come within 1 % of their budgets at under a tenth
+/// of the Hausdorff error that `--ratio` reaches per object (0.01 % against 6.9 % at a
+/// half, 0.23 % against 7.4 % at a quarter), and each level is coarser than the one
+/// before.
 #[test]
 fn simplify_shares_every_lod_level_by_error() {
     let Some(house) = shared("scenes/fzk_haus/fzk_haus.obj") else {
@@ -328,7 +329,7 @@ fn simplify_shares_every_lod_level_by_error() {
         let (by_error, by_size) = (hausdorff(&lod), hausdorff(&per_object));
         eprintln!("house level {level}: {kept} triangles, Hausdorff {by_error:.4}; per object {by_size:.4}");
         assert!(
-            by_error < by_size / 4.0,
+            by_error < by_size / 10.0,
             "level {level}: {by_error} vs {by_size}"
         );
         previous = kept;

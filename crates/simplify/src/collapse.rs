@@ -89,6 +89,14 @@ const PASS_ERROR_FACTOR: f32 = 1.0;
 /// and 19 at 0.75. Only the late collapses of a run change: at 50 % no model's error does.
 const DRIFT_WEIGHT: f32 = 0.5;
 
+/// With [`Settings::steady_passes`], the farthest a pass's goal ranks among the
+/// proposals, as a fraction of the live triangles (so that a pass aims at removing about a
+/// fifth of them). Along a run to nothing, the error at each triangle count is then
+/// about what a run to that count reaches: bunny at 50 % and 10 %, `compare` 0.048 and
+/// 0.204 % of the diagonal against 0.050 and 0.176 % (without: 0.31 and 0.63 %); 0.05
+/// and 0.2 planned fzk_haus's and koupelna's levels the same.
+const STEADY_PASS_RANK: f64 = 0.1;
+
 /// Fewest proposals that [`Engine::sort_proposals`] radix-sorts.
 const RADIX_SORT_MIN: usize = 4096;
 
@@ -116,6 +124,13 @@ pub(crate) struct Settings {
     pub(crate) strict_orientation: bool,
     /// Whether to log every collapse for a progressive mesh.
     pub(crate) record: bool,
+    /// Whether every state the run passes through must be about as good a simplification
+    /// as a run to it would make (see [`STEADY_PASS_RANK`]), not only its result. A pass
+    /// aims at its share of the goal, and towards a far target the first passes' goal
+    /// ranks beyond every proposal: they apply each one whose endpoints are free, however
+    /// dear, and the run only evens out later (the tuned passes do best at the target
+    /// itself, so only an error profile asks for this).
+    pub(crate) steady_passes: bool,
 }
 
 /// One collapse, as what undoing it takes (in input triangles and input vertices).
@@ -1279,7 +1294,10 @@ impl Engine {
 
             let goal = self.live_triangles - settings.target_triangles;
             // Each collapse removes about two triangles.
-            let goal_rank = goal / 2;
+            let mut goal_rank = goal / 2;
+            if settings.steady_passes {
+                goal_rank = goal_rank.min((STEADY_PASS_RANK * self.live_triangles as f64) as usize);
+            }
             let pass_limit = if !relaxed && goal_rank < self.proposals.len() {
                 PASS_ERROR_FACTOR * self.proposals[goal_rank].key
             } else {

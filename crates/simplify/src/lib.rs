@@ -305,16 +305,28 @@ pub fn simplify_with_progress(
     options: &SimplifyOptions,
     progress: &mut dyn FnMut(f32),
 ) -> Result<Simplified, SimplifyError> {
-    run(mesh, options, false, progress).map(|(simplified, _, _)| simplified)
+    run(mesh, options, Run::Result, progress).map(|(simplified, _, _)| simplified)
 }
 
 /// The live triangles of a run: (input triangle, its three input vertices).
 type Triangles = Vec<(u32, [u32; 3])>;
 
+/// What a run is for.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Run {
+    /// Its result.
+    Result,
+    /// Its result and every collapse (a progressive mesh).
+    Stream,
+    /// Every collapse, each state on the way as good as a run to it would make (an error
+    /// profile; `collapse::Settings::steady_passes`).
+    Profile,
+}
+
 fn run(
     mesh: &IndexedMesh,
     options: &SimplifyOptions,
-    record: bool,
+    kind: Run,
     progress: &mut dyn FnMut(f32),
 ) -> Result<(Simplified, Vec<collapse::Undo>, Triangles), SimplifyError> {
     mesh.validate()?;
@@ -340,7 +352,8 @@ fn run(
         keep_seams: options.keep_seams,
         uv_weight: options.uv_weight,
         strict_orientation: options.strict_orientation,
-        record,
+        record: kind != Run::Result,
+        steady_passes: kind == Run::Profile,
     };
     let mut outcome =
         collapse::Engine::new(topology, mesh.uvs.as_deref(), &settings).run(&settings, progress);
@@ -367,7 +380,7 @@ fn run(
             }
         }
     }
-    let base: Triangles = if record {
+    let base: Triangles = if kind != Run::Result {
         topo.source_triangle
             .iter()
             .zip(topo.corner_attribute.chunks_exact(3))
@@ -483,15 +496,19 @@ pub struct Progressive {
 }
 
 /// How the error grows as `mesh` is simplified with `options`: after each collapse of
-/// the run [`simplify`] makes, in order, the triangles left and the error reached so far
+/// one run down to the target, in order, the triangles left and the error reached so far
 /// (as [`Simplified::error`] counts it, a fraction of the input's bbox diagonal). What a
 /// caller needs to share a triangle budget among objects by the error each reduction
-/// costs.
+/// costs. The run takes smaller passes than [`simplify`]'s, so that each entry is about
+/// the error a run to that many triangles reaches (bunny, rocker-arm and spot profiled
+/// to nothing, at 50, 25 and 10 % of their triangles: within 15 % of what `simplify`
+/// reports there; in `simplify`'s own passes, bunny's at 50 % was 17 times it); its last
+/// entry may differ a little from `simplify`'s result for the same target.
 pub fn error_profile(
     mesh: &IndexedMesh,
     options: &SimplifyOptions,
 ) -> Result<Vec<(usize, f32)>, SimplifyError> {
-    let (result, log, _) = run(mesh, options, true, &mut |_| {})?;
+    let (result, log, _) = run(mesh, options, Run::Profile, &mut |_| {})?;
     // The log holds what each collapse removed; count back from the result.
     let mut after = vec![0; log.len()];
     let mut triangles = result.triangles;
@@ -521,7 +538,7 @@ pub fn progressive(
         placement: Placement::Endpoint,
         ..*options
     };
-    let (base, mut log, base_triangles) = run(mesh, &options, true, &mut |_| {})?;
+    let (base, mut log, base_triangles) = run(mesh, &options, Run::Stream, &mut |_| {})?;
     log.reverse();
     Ok(Progressive {
         base,

@@ -295,3 +295,38 @@ impl Borders {
         }
     }
 }
+
+/// An error profile down to nothing tells, at each triangle count, about the error a run
+/// to that count reaches, which is what sharing a scene's budget among its objects needs:
+/// on bunny, rocker-arm and spot at 50, 25 and 10 %, within 15 % of what `simplify`
+/// reports there (spot at 10 % comes nearest the bound, 1.14). Taken in `simplify`'s own
+/// passes, which towards a far target apply every free proposal in their first passes,
+/// bunny's profile at 50 % said 17 times as much.
+#[test]
+fn an_error_profile_tells_the_error_of_a_run_to_each_count() {
+    for name in ["stanford-bunny", "rocker-arm", "spot"] {
+        let Some(mesh) = load(name) else { continue };
+        let to_nothing = SimplifyOptions {
+            target: Target::Triangles(0),
+            ..SimplifyOptions::default()
+        };
+        let profile = meshwalk_simplify::error_profile(&mesh, &to_nothing).unwrap();
+        for ratio in [0.5, 0.25, 0.1] {
+            let target = (ratio * mesh.triangle_count() as f64).round() as usize;
+            let &(_, planned) = profile
+                .iter()
+                .find(|&&(triangles, _)| triangles <= target)
+                .unwrap();
+            let options = SimplifyOptions {
+                target: Target::Triangles(target),
+                ..SimplifyOptions::default()
+            };
+            let reached = simplify(&mesh, &options).unwrap().error;
+            eprintln!("{name} at {ratio}: profile {planned:.5}, a run to it {reached:.5}");
+            assert!(
+                planned <= 1.25 * reached && reached <= 1.25 * planned,
+                "{name} at {ratio}: profile {planned}, run {reached}"
+            );
+        }
+    }
+}

@@ -748,10 +748,11 @@ fn a_slab_reports_the_corner_it_cuts_off() {
     );
 }
 
-/// The error profile is the run `simplify` makes, collapse by collapse: triangles going
-/// down, the error never going down, and its last entry the result.
+/// The error profile follows one run collapse by collapse: triangles going down, the
+/// error never going down, to the target. (How close its errors come to those of runs
+/// to each count: `models.rs`.)
 #[test]
-fn the_error_profile_follows_the_run_to_its_result() {
+fn the_error_profile_follows_a_run_to_the_target() {
     let mut mesh = sphere(12, 16);
     for (i, p) in mesh.positions.iter_mut().enumerate() {
         *p *= 1.0 + 0.02 * ((i * 7919 % 13) as f32 / 13.0);
@@ -761,11 +762,13 @@ fn the_error_profile_follows_the_run_to_its_result() {
         ..SimplifyOptions::default()
     };
     let profile = error_profile(&mesh, &options).unwrap();
-    let result = simplify(&mesh, &options).unwrap();
+    let target = (0.2 * mesh.triangle_count() as f64).round() as usize;
     assert!(profile.len() > 10);
     assert!(profile
         .windows(2)
         .all(|w| w[1].0 < w[0].0 && w[1].1 >= w[0].1));
     assert!(profile[0].0 < mesh.triangle_count());
-    assert_eq!(*profile.last().unwrap(), (result.triangles, result.error));
+    let (last, error) = *profile.last().unwrap();
+    assert!(last <= target && last + 2 >= target, "{last} for {target}");
+    assert!(error > 0.0);
 }
