@@ -96,12 +96,22 @@ pub enum PlacementArg {
 }
 
 pub fn run(args: &SimplifyArgs) -> anyhow::Result<()> {
+    // Every output is checked before the work, so that nothing is simplified in vain
+    // and no level is written before a later one is refused.
+    match &args.lods {
+        Some(ratios) => {
+            check_lod_ratios(ratios)?;
+            for level in 1..=ratios.len() {
+                meshwalk_io::check_output(&level_path(&args.output, level), args.force)?;
+            }
+        }
+        None => meshwalk_io::check_output(&args.output, args.force)?,
+    }
     let loaded = args.load.load(&args.input)?;
     let original = loaded.scene;
     let shared = original.objects.len() > 1;
     match &args.lods {
         Some(ratios) => {
-            check_lod_ratios(ratios)?;
             // On a scene every level's budget is shared by error, from one plan.
             let plan = if shared {
                 Some(Plan::new(&original, args)?)

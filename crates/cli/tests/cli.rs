@@ -228,6 +228,37 @@ fn simplify_writes_one_file_per_level() {
     assert_eq!(counts, [2928, 1464, 586]);
 }
 
+/// Outputs are checked before any work: a level that exists stops the run before the
+/// first is written, and an unknown format before anything is simplified (the one line
+/// on stderr is the error, no summary).
+#[test]
+fn simplify_refuses_its_outputs_before_the_work() {
+    let dir = TempDir::new("refuse");
+    let existing = dir.join("campus-lod2.glb");
+    std::fs::write(&existing, "precious").unwrap();
+    let output = meshwalk(&[
+        "simplify",
+        CAMPUS,
+        &dir.join("campus.glb"),
+        "--lods",
+        "0.5,0.25",
+    ]);
+    assert_eq!(output.status.code(), Some(1));
+    let message = stderr(&output);
+    assert_eq!(message.lines().count(), 1, "{message}");
+    assert!(
+        message.contains("campus-lod2.glb: already exists (pass --force to overwrite)"),
+        "{message}"
+    );
+    assert!(!Path::new(&dir.join("campus-lod1.glb")).exists());
+    assert_eq!(std::fs::read_to_string(&existing).unwrap(), "precious");
+    let output = meshwalk(&["simplify", CAMPUS, &dir.join("campus.fbx")]);
+    assert_eq!(output.status.code(), Some(1));
+    let message = stderr(&output);
+    assert_eq!(message.lines().count(), 1, "{message}");
+    assert!(message.contains("unknown output format"), "{message}");
+}
+
 /// The tree's faces share positions but hardly ever normals: with seams kept nothing
 /// collapses, and the note says how to go on; `--tear-seams` reaches the target.
 #[test]

@@ -35,7 +35,7 @@ use std::path::{Path, PathBuf};
 pub use assets::{AssetRefusal, AssetSource, FsAssets, NoAssets};
 pub use diagnostic::{Diagnostic, LoadError, Location};
 use meshwalk_mesh::{Origin, Scene, SceneBuilder, UpAxis};
-pub use save::{save, SaveFormat, WriteError};
+pub use save::{check_output, save, SaveFormat, WriteError};
 pub use write_glb::to_glb;
 pub use write_obj::{to_obj, ObjFiles};
 

@@ -74,6 +74,25 @@ pub fn save(scene: &Scene, path: &Path, overwrite: bool) -> Result<Vec<PathBuf>,
     Ok(files.into_iter().map(|(p, _)| p).collect())
 }
 
+/// Whether [`save`] could write to `path`: a format it writes, and unless `overwrite`,
+/// no file there yet (nor, for OBJ, its MTL). For a command to refuse before long work
+/// rather than after it; [`save`] checks again, every file it writes.
+pub fn check_output(path: &Path, overwrite: bool) -> Result<(), WriteError> {
+    let format =
+        SaveFormat::from_path(path).ok_or_else(|| WriteError::UnknownFormat(path.into()))?;
+    if overwrite {
+        return Ok(());
+    }
+    let mtl = (format == SaveFormat::Obj).then(|| path.with_extension("mtl"));
+    match std::iter::once(path.to_path_buf())
+        .chain(mtl)
+        .find(|p| p.exists())
+    {
+        Some(existing) => Err(WriteError::Exists(existing)),
+        None => Ok(()),
+    }
+}
+
 /// The OBJ, its MTL, and embedded textures as `<stem>-texture<i>.<ext>` files, since
 /// an MTL can only point at files.
 fn obj_files(scene: &Scene, path: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, WriteError> {

@@ -8,7 +8,7 @@ use std::process::Command;
 mod common;
 
 use common::{shared, TempDir, WORKSPACE};
-use meshwalk_io::{load, save, LoadOptions};
+use meshwalk_io::{check_output, load, save, LoadOptions};
 use meshwalk_mesh::Scene;
 
 fn load_scene(path: &Path) -> Scene {
@@ -166,4 +166,21 @@ fn every_real_model_converts_to_a_valid_glb() {
         outputs.len(),
         "{report}"
     );
+}
+
+/// `check_output` refuses what `save` would: an unknown format, and without overwrite an
+/// existing file, the MTL beside an OBJ included.
+#[test]
+fn check_output_refuses_what_save_would() {
+    let dir = TempDir::new("check-output");
+    let obj = dir.0.join("hall.obj");
+    assert!(check_output(&obj, false).is_ok());
+    std::fs::write(dir.0.join("hall.mtl"), "newmtl kept").unwrap();
+    let refused = check_output(&obj, false).unwrap_err().to_string();
+    assert!(refused.contains("hall.mtl: already exists"), "{refused}");
+    assert!(check_output(&obj, true).is_ok());
+    let unknown = check_output(&dir.0.join("hall.fbx"), true)
+        .unwrap_err()
+        .to_string();
+    assert!(unknown.contains("unknown output format"), "{unknown}");
 }
