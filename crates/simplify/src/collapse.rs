@@ -234,8 +234,10 @@ pub(crate) struct Engine {
     uv_quadric: Vec<UvQuadric>,
     /// The input's faces, for [`Settings::strict_orientation`].
     input_faces: Option<InputFaces>,
-    /// Where the collapse that the last successful [`Engine::valid`] checked puts u.
+    /// Where the collapse that the last successful [`Engine::valid`] checked puts u, and
+    /// its raw cost by the quadrics alone (see [`Engine::placement`]).
     placed: Vec3,
+    placed_cost: f32,
     /// The lift (see [`Engine::lift_of`]) of the collapse that the last successful
     /// [`Engine::valid`] checked, on the faces as they are now.
     lift: f32,
@@ -342,6 +344,7 @@ impl Engine {
             },
             optimal: settings.optimal,
             placed: Vec3::ZERO,
+            placed_cost: 0.0,
             lift: 0.0,
             w_fan: Vec::with_capacity(32),
             edge_triangles: Vec::with_capacity(4),
@@ -731,12 +734,8 @@ impl Engine {
     fn valid(&mut self, w: u32, u: u32) -> Option<usize> {
         let s = self.next_stamp();
         let shared = self.keeps_link(w, u, s)?;
-        let p = if self.optimal {
-            self.placement(w, u).0
-        } else {
-            self.position[u as usize]
-        };
-        self.placed = p;
+        let (p, cost) = self.placement(w, u);
+        (self.placed, self.placed_cost) = (p, cost);
         self.keeps_faces(w, u, p, s).then_some(shared)
     }
 
@@ -978,7 +977,7 @@ impl Engine {
         self.max_cost_done = self.max_cost_done.max(reported);
         self.max_key_done = self.max_key_done.max(key);
         // The collapse's own step, without w's drift: what moves the surface now.
-        let step2 = self.placement(w, u).1.max(self.lift);
+        let step2 = larger(self.placed_cost, self.lift);
         let drift2 = self.drift2[w as usize] + step2;
         self.drift2[u as usize] = self.drift2[u as usize].max(drift2);
         let t = self.origin[u as usize] - self.origin[w as usize];
