@@ -21,9 +21,9 @@ pub struct SimplifyArgs {
     /// Where to write the result (.glb or .obj); with --lods, one file per level,
     /// named OUT-lod1, OUT-lod2, ….
     pub output: PathBuf,
-    /// Keep this fraction of each object's triangles (default 0.5 when no target is given).
-    /// On a scene of many objects, `--triangles` usually does better: it shares the budget
-    /// by error.
+    /// Keep this fraction of the triangles (default 0.5 when no target is given). On a
+    /// scene of many objects the fraction is of the whole scene, shared among the objects
+    /// by the error each reduction costs, as with `--triangles` (see `--per-object`).
     #[arg(long, group = "target")]
     pub ratio: Option<f32>,
     /// Keep about this many triangles in all, shared among objects by the error each
@@ -41,6 +41,12 @@ pub struct SimplifyArgs {
     /// each level's triangles are shared by error, as with `--triangles`.
     #[arg(long, group = "target", value_delimiter = ',')]
     pub lods: Option<Vec<f32>>,
+    /// With `--ratio` or `--lods` on a scene: keep the fraction of every object's own
+    /// triangles instead of sharing the scene's by error. Each object then loses as much
+    /// as any other, however little it can spare: a house of 83 objects at a quarter
+    /// comes out at 7.4 % Hausdorff error of its diagonal this way, 0.23 % shared.
+    #[arg(long, conflicts_with_all = ["triangles", "max_error"])]
+    pub per_object: bool,
     /// The paper's W_a: how much costlier it is to move a vertex of the outline (a
     /// boundary or non-manifold edge) than an ordinary one.
     #[arg(long, default_value_t = DEFAULT_FEATURE_WEIGHT)]
@@ -110,15 +116,15 @@ pub fn run(args: &SimplifyArgs) -> anyhow::Result<()> {
     let loaded = args.load.load(&args.input)?;
     let original = loaded.scene;
     let shared = original.objects.len() > 1;
+    let total = original.triangle_count() as f64;
     match &args.lods {
         Some(ratios) => {
             // On a scene every level's budget is shared by error, from one plan.
-            let plan = if shared {
+            let plan = if shared && !args.per_object {
                 Some(Plan::new(&original, args)?)
             } else {
                 None
             };
-            let total = original.triangle_count() as f64;
             let mut previous = (original.clone(), 1.0);
             for (level, &ratio) in ratios.iter().enumerate() {
                 let budget = match &plan {
@@ -141,6 +147,15 @@ pub fn run(args: &SimplifyArgs) -> anyhow::Result<()> {
             };
             let budget = match target {
                 Target::Triangles(n) if shared => {
+                    Budget::Shares(Plan::new(&original, args)?.shares(n))
+                }
+                Target::Ratio(r) if shared && !args.per_object => {
+                    // Refused here as the simplifier would refuse it: a budget made of a
+                    // bad ratio would be no budget at all.
+                    base_options(args, target)
+                        .check()
+                        .map_err(|e| simplify_error(e, ""))?;
+                    let n = (f64::from(r) * total).round() as usize;
                     Budget::Shares(Plan::new(&original, args)?.shares(n))
                 }
                 target => Budget::Each(target),

@@ -287,8 +287,9 @@ fn simplify_tears_seams_only_when_asked() {
 
 /// `--triangles` on a scene shares the budget by error, not by size: a house of 83
 /// objects at a quarter of its triangles keeps its slabs and roofs (12 triangles each,
-/// which `--ratio 0.25` presses into tetrahedra) and takes the triangles from where they
-/// can be spared, at under a tenth of the error (0.23 % of the diagonal against 7.4 %).
+/// which `--ratio 0.25 --per-object` presses into tetrahedra) and takes the triangles
+/// from where they can be spared, at under a tenth of the error (0.23 % of the diagonal
+/// against 7.4 %). `--ratio 0.25` alone shares the same budget the same way.
 #[test]
 fn simplify_shares_a_triangle_budget_among_objects_by_error() {
     let Some(house) = shared("scenes/fzk_haus/fzk_haus.obj") else {
@@ -306,8 +307,36 @@ fn simplify_shares_a_triangle_budget_among_objects_by_error() {
         &budget.to_string(),
     ]);
     assert!(output.status.success(), "{}", stderr(&output));
-    let output = meshwalk(&["simplify", &house, &by_ratio, "--ratio", "0.25"]);
+    let output = meshwalk(&[
+        "simplify",
+        &house,
+        &by_ratio,
+        "--ratio",
+        "0.25",
+        "--per-object",
+    ]);
     assert!(output.status.success(), "{}", stderr(&output));
+    let shared_ratio = dir.join("shared-ratio.glb");
+    let output = meshwalk(&["simplify", &house, &shared_ratio, "--ratio", "0.25"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert_eq!(
+        (triangles_in(&house) as f64 * 0.25).round() as u64,
+        budget,
+        "the house's quarter is a whole number of triangles"
+    );
+    assert!(
+        std::fs::read(&shared_ratio).unwrap() == std::fs::read(&by_error).unwrap(),
+        "--ratio 0.25 on the house wrote other bytes than --triangles {budget}"
+    );
+    // A ratio the simplifier would refuse is refused before the plan, not turned into
+    // a budget that keeps everything.
+    let output = meshwalk(&["simplify", &house, &dir.join("bad.glb"), "--ratio", "1.5"]);
+    assert!(!output.status.success());
+    assert!(
+        stderr(&output).contains("--ratio is 1.5, expected 0..=1"),
+        "{}",
+        stderr(&output)
+    );
     let kept = triangles_in(&by_error);
     assert!(kept <= budget + budget / 100, "{kept} of {budget}");
     let (shared_by_error, per_object) = (hausdorff(&by_error), hausdorff(&by_ratio));
@@ -324,7 +353,7 @@ fn simplify_shares_a_triangle_budget_among_objects_by_error() {
 
 /// `--lods` on a scene shares each level's triangles by error too: the house's first
 /// two levels (a half and a quarter) come within 1 % of their budgets at under a tenth
-/// of the Hausdorff error that `--ratio` reaches per object (0.01 % against 6.9 % at a
+/// of the Hausdorff error that `--ratio --per-object` reaches (0.01 % against 6.9 % at a
 /// half, 0.23 % against 7.4 % at a quarter), and each level is coarser than the one
 /// before.
 #[test]
@@ -347,7 +376,14 @@ fn simplify_shares_every_lod_level_by_error() {
     for (level, ratio) in [(1, "0.5"), (2, "0.25")] {
         let lod = dir.join(&format!("house-lod{level}.glb"));
         let per_object = dir.join(&format!("per-object-{ratio}.glb"));
-        let output = meshwalk(&["simplify", &house, &per_object, "--ratio", ratio]);
+        let output = meshwalk(&[
+            "simplify",
+            &house,
+            &per_object,
+            "--ratio",
+            ratio,
+            "--per-object",
+        ]);
         assert!(output.status.success(), "{}", stderr(&output));
         let (kept, budget) = (
             triangles_in(&lod),
