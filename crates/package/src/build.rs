@@ -347,6 +347,8 @@ fn build_key(scene: &PackScene, config: &SceneConfig, settings: &Settings) -> St
     field(FORMAT_NAME.as_bytes());
     field(&FORMAT_VERSION.to_le_bytes());
     field(GENERATOR.as_bytes());
+    // The code itself (see build.rs): one version number spans many simplifiers.
+    field(env!("MESHWALK_CODE_KEY").as_bytes());
     field(&floats(&settings.ratios));
     // The simplifier's settings as they stand, defaults included: a version whose
     // defaults differ builds anew.
