@@ -33,7 +33,8 @@ pub struct SimplifyArgs {
     pub triangles: Option<usize>,
     /// Collapse while the error stays under this fraction of the scene's bounding-box
     /// diagonal (e.g. 0.001). The error is the simplifier's estimate: `meshwalk compare`
-    /// measures up to 1.25 times it on the shared models.
+    /// measures up to 1.25 times it on the shared models (1.54 times on one, where a face
+    /// bridges a concave cut-out).
     #[arg(long, group = "target")]
     pub max_error: Option<f32>,
     /// Several levels in one run, each simplified from the previous: fractions of the

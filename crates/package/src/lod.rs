@@ -36,8 +36,8 @@ pub(crate) struct Level {
 /// `error_m` accumulates each step's error in metres: the distance from level 0 is at
 /// most the sum of the steps' distances (triangle inequality). A step's error is the one
 /// the simplifier reports, an estimate: `compare` measures up to 1.25 times it with
-/// either placement (`the_reported_error_is_what_compare_measures`), so the sum is a
-/// close guide for choosing a level, not a strict bound.
+/// either placement, 1.54 in one case (`the_reported_error_is_what_compare_measures`), so
+/// the sum is a close guide for choosing a level, not a strict bound.
 ///
 /// `base` gives every step's options but its target and seam handling, which each step
 /// sets itself.

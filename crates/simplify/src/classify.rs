@@ -217,3 +217,26 @@ pub(crate) fn classify(
     }
     Classified { flags, constrained }
 }
+
+/// The [`BORDER`] and [`LOCKED`] bits of a vertex with live fan `fan`, as [`classify`]
+/// sets them: border if one of its edges is not a consistently wound manifold edge (one
+/// triangle running each way), locked if the number of its boundary edges (one
+/// triangle) is other than 0 and 2.
+pub(crate) fn border_flags(fan: &[FanEntry]) -> u8 {
+    let (mut border, mut open) = (false, 0);
+    for (i, e) in fan.iter().enumerate() {
+        for (y, first) in [(e.next, true), (e.prev, false)] {
+            // Each neighbour once: where it first appears.
+            let seen_before =
+                fan[..i].iter().any(|f| f.next == y || f.prev == y) || (!first && e.next == y);
+            if seen_before {
+                continue;
+            }
+            let forward = fan.iter().filter(|f| f.next == y).count();
+            let backward = fan.iter().filter(|f| f.prev == y).count();
+            border |= (forward, backward) != (1, 1);
+            open += usize::from(forward + backward == 1);
+        }
+    }
+    (u8::from(border) * BORDER) | (u8::from(open != 0 && open != 2) * LOCKED)
+}

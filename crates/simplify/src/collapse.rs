@@ -21,11 +21,11 @@
 //! 4. applies them cheapest first. A collapse *locks* both its endpoints for the rest of
 //!    the pass, so each vertex moves or receives at most once, and the cost of every
 //!    proposal whose endpoints are both unlocked is still exact — but for its lift,
-//!    which a neighbour's collapse can raise: validity (link condition, flips,
-//!    orientation against the input, seams) is tested only for the proposal about to be
-//!    applied, measuring the lift again, and one that grew is put back at its new
-//!    cost. A collapse rewrites w's corners to u's at once and marks the triangles on
-//!    the edge dead;
+//!    which a neighbour's collapse can raise: validity (link condition, which lets a
+//!    triangular hole close, flips, orientation against the input, seams) is tested
+//!    only for the proposal about to be applied, measuring the lift again, and one
+//!    that grew is put back at its new cost. A collapse rewrites w's corners to u's at
+//!    once and marks the triangles on the edge dead;
 //! 5. stops at the triangle target, the error bound, or when proposals get dearer than
 //!    the cost at which the pass would have met its goal (so that a pass does not run
 //!    far ahead of the greedy order).
@@ -42,7 +42,7 @@ use std::collections::BinaryHeap;
 use meshwalk_geom::{closest_point_on_triangle, DVec3, Vec2, Vec3};
 
 use crate::bvh::{Bvh, Near};
-use crate::classify::{classify, face_normal, BORDER, FEATURE, LOCKED};
+use crate::classify::{border_flags, classify, face_normal, BORDER, FEATURE, LOCKED};
 use crate::quadric::{uv_gradients, Quadric, UvQuadric, LANES};
 use crate::weld::{FanEntry, Fans, Topology, NONE};
 use crate::Stop;
@@ -245,6 +245,15 @@ pub(crate) struct Engine {
     min_height2: f32,
     /// Scratch for [`Engine::valid`]: the triangles on the edge.
     edge_triangles: Vec<u32>,
+    /// The third corner of the triangular hole that the collapse the last successful
+    /// [`Engine::valid`] checked closes, or [`NONE`] (see [`Engine::keeps_link`]).
+    closes_hole: u32,
+    /// For that collapse, the triangles that come to share the new interior edge u–c
+    /// (w's and u's), each as its corners after w or u in winding order.
+    hole_sides: [(u32, u32); 2],
+    /// Vertices whose last boundary edges a closed hole may have taken: their border
+    /// flags are worked out again at the next pass start.
+    unbordered: Vec<u32>,
     /// Scratch for [`Engine::valid`]: w's live triangles off the edge, as (corner, the
     /// other two current vertices).
     w_fan: Vec<(u32, u32, u32)>,
@@ -348,6 +357,9 @@ impl Engine {
             lift: 0.0,
             w_fan: Vec::with_capacity(32),
             edge_triangles: Vec::with_capacity(4),
+            closes_hole: NONE,
+            hole_sides: [(NONE, NONE); 2],
+            unbordered: Vec::new(),
             min_height2: min_height2(&topo),
             record: settings.record,
             log: Vec::new(),
@@ -653,6 +665,14 @@ impl Engine {
             // sort of those rather than a sweep of the fan per candidate.
             let mut neighbours: Vec<u32> = fan.iter().flat_map(|e| [e.next, e.prev]).collect();
             neighbours.sort_unstable();
+            let mut along = neighbours
+                .chunk_by(|a, b| a == b)
+                .filter(|run| run.len() != 2);
+            if let (Some(&[y1]), Some(&[y2]), None) = (along.next(), along.next(), along.next()) {
+                if self.bounds_triangular_hole(x, y1, y2) {
+                    return self.propose_closing(x, [y1, y2]);
+                }
+            }
             for run in neighbours.chunk_by(|a, b| a == b) {
                 if run.len() != 2 {
                     consider(run[0], None);
@@ -683,6 +703,44 @@ impl Engine {
             raw,
             from: x,
             to: best,
+        })
+    }
+
+    /// Whether border vertex x with boundary edges to y1 and y2 (and no others) is a
+    /// corner of a triangular hole: y1–y2 is a boundary edge too, of a triangle other
+    /// than one on x. Only at a pass start, where every fan entry is live.
+    fn bounds_triangular_hole(&self, x: u32, y1: u32, y2: u32) -> bool {
+        let mut thirds = self.fans.of(y1).iter().filter_map(|e| {
+            (e.next == y2)
+                .then_some(e.prev)
+                .or((e.prev == y2).then_some(e.next))
+        });
+        matches!((thirds.next(), thirds.next()), (Some(third), None) if third != x)
+    }
+
+    /// The proposal of x, a corner of a triangular hole whose other corners are `ys`:
+    /// every collapse along its boundary closes the hole (see [`Engine::keeps_link`]),
+    /// and costs what closing it moves the surface by, not what its quadric says. Its
+    /// boundary's constraint planes hold x to a rim that the collapse does away with,
+    /// and they charge about the hole's height (three inradii) at ten times a face's
+    /// weight, so that a pinhole on a smooth surface outlived everything around it.
+    /// The cost is the larger of the hole's depth (see [`inradius2`]) and the lift.
+    fn propose_closing(&self, x: u32, ys: [u32; 2]) -> Option<Proposal> {
+        let position = |v: u32| self.position[v as usize];
+        let (px, depth2) = (
+            position(x),
+            inradius2(position(x), position(ys[0]), position(ys[1])),
+        );
+        let cost = |y: u32| larger(depth2, self.lift_of(x, y, position(y)));
+        let [a, b] = ys.map(|y| (cost(y), px.distance_squared(position(y)), y));
+        let (raw, _, to) = if (b.0, b.1) < (a.0, a.1) { b } else { a };
+        let raw = self.with_drift(x, raw);
+        let key = self.key(x, raw);
+        key.is_finite().then_some(Proposal {
+            key,
+            raw,
+            from: x,
+            to,
         })
     }
 
@@ -736,7 +794,34 @@ impl Engine {
         let shared = self.keeps_link(w, u, s)?;
         let (p, cost) = self.placement(w, u);
         (self.placed, self.placed_cost) = (p, cost);
-        self.keeps_faces(w, u, p, s).then_some(shared)
+        let kept =
+            self.keeps_faces(w, u, p, s) && (self.closes_hole == NONE || self.closes_well(w, u, p));
+        kept.then_some(shared)
+    }
+
+    /// For a collapse of w onto u (kept at `p`) that [`Engine::valid`] found to close a
+    /// triangular hole: whether the two faces on the new edge lie apart, and if so the
+    /// hole's depth counted in the collapse's cost.
+    #[cold]
+    fn closes_well(&mut self, w: u32, u: u32, p: Vec3) -> bool {
+        let corner = |v: u32| self.position[v as usize];
+        // The two faces on the new edge must not fold onto each other (lie on the same
+        // side of it, as when the "hole" is the outside of a disk whose rim is down to
+        // three edges): they may meet at 90° at most.
+        let [(wa, wb), (ua, ub)] = self.hole_sides;
+        let w_side = (corner(wa) - p).cross(corner(wb) - p);
+        let u_side = (corner(ua) - corner(u)).cross(corner(ub) - corner(u));
+        if w_side.dot(u_side) < 0.0 {
+            return false;
+        }
+        // Where the hole was the surface now runs across it: up to its inradius from the
+        // rim, the nearest surface the input has there. The collapse costs at least
+        // that, as a lift (so it is re-ranked if it was proposed cheaper), and that is
+        // what it moves the surface by (see [`Engine::propose_closing`]).
+        let depth2 = inradius2(corner(w), corner(u), corner(self.closes_hole));
+        self.lift = larger(self.lift, depth2);
+        self.placed_cost = self.lift;
+        true
     }
 
     /// The topological half of [`Engine::valid`]: gathers w's triangles off the edge
@@ -756,6 +841,8 @@ impl Engine {
             edge_triangles,
             topo,
             flags,
+            closes_hole,
+            hole_sides,
             ..
         } = self;
         let ca = &topo.corner_attribute[..];
@@ -817,7 +904,32 @@ impl Engine {
                 }
             }
         }
-        (common == shared && u_keeps).then_some(shared)
+        *closes_hole = NONE;
+        if common == shared {
+            return u_keeps.then_some(shared);
+        }
+        // One exception: w, u and c bound a triangular hole — w–u, u–c and c–w are
+        // boundary edges and no triangle spans them. The collapse closes it: u–c gets
+        // w–c's triangle as its second one, an interior edge, and the surface stays a
+        // manifold with one boundary loop fewer. The link condition refuses it because
+        // it changes the topology, and without it every hole of a model keeps at least
+        // three edges and the triangles around them however far it is simplified
+        // (beetle at 10 %: 13 such holes).
+        if common != 2 || shared != 1 || !border {
+            return None;
+        }
+        // The common neighbour other than the edge triangle's opposite corner.
+        let t = 3 * edge_triangles[0] as usize;
+        let opposite = (topo.corner_vertex[t..t + 3].iter())
+            .map(|&v| remap[v as usize])
+            .find(|&v| v != w && v != u)?;
+        let c = (fans.of(u).iter())
+            .filter_map(|&e| live(remap, e))
+            .flat_map(|(a, b)| [a, b])
+            .find(|&y| y != opposite && mark[y as usize] == s + 1)?;
+        *hole_sides = hole_closed_by(fans, remap, w, u, c)?;
+        *closes_hole = c;
+        u_keeps.then_some(shared)
     }
 
     /// The geometric half of [`Engine::valid`], after [`Engine::keeps_link`] with the
@@ -993,6 +1105,9 @@ impl Engine {
         self.flags[u as usize] |= self.flags[w as usize];
         let u_moved = self.position[u as usize] != self.placed;
         self.position[u as usize] = self.placed;
+        if self.closes_hole != NONE {
+            self.unbordered.extend([u, self.closes_hole]);
+        }
         self.collapsed.push(w);
         self.locked[w as usize] = true;
         self.locked[u as usize] = true;
@@ -1216,6 +1331,17 @@ impl Engine {
         }
     }
 
+    /// Works out the border flags of the vertices around the holes the last pass closed
+    /// (see [`Engine::keeps_link`]) from their new fans: one whose every edge is now
+    /// interior moves freely, and one left on a single boundary slides along it.
+    fn reclassify_unbordered(&mut self) {
+        for v in std::mem::take(&mut self.unbordered) {
+            let flags = &mut self.flags[v as usize];
+            *flags = (*flags & !(BORDER | LOCKED)) | border_flags(self.fans.of(v));
+            self.stale[v as usize] = true;
+        }
+    }
+
     /// Ends a pass: the pass-start fans go, so the vertex remap and the locks do too.
     fn end_pass(&mut self) {
         for &w in &self.collapsed {
@@ -1273,6 +1399,7 @@ impl Engine {
             }
             if !first_pass {
                 self.fans.rebuild(&self.topo.corner_vertex, n as usize);
+                self.reclassify_unbordered();
             }
             first_pass = false;
             self.proposals.clear();
@@ -1528,6 +1655,44 @@ fn live(remap: &[u32], e: FanEntry) -> Option<(u32, u32)> {
     let a = remap[e.next as usize];
     let b = remap[e.prev as usize];
     (a != b).then_some((a, b))
+}
+
+/// Whether w, u and c (w–u a boundary edge, c a neighbour of both) bound a triangular
+/// hole that collapsing w onto u closes into an interior edge u–c: w–c and u–c are
+/// boundary edges too, each in one live triangle, and those two triangles run opposite
+/// ways along them once w is u (w → c and c → u, or c → w and u → c), as the two
+/// triangles of an interior edge of a consistently wound surface do. If so, returns
+/// those two triangles' other corners after w and after u in winding order.
+fn hole_closed_by(fans: &Fans, remap: &[u32], w: u32, u: u32, c: u32) -> Option<[(u32, u32); 2]> {
+    // v's one live triangle on v–c, as its corners after v, if it has one.
+    let triangle_to_c = |v: u32| {
+        let mut found = None;
+        for &e in fans.of(v) {
+            if let Some((a, b)) = live(remap, e) {
+                if a == c || b == c {
+                    if found.is_some() {
+                        return None;
+                    }
+                    found = Some((a, b));
+                }
+            }
+        }
+        found
+    };
+    let (on_w, on_u) = (triangle_to_c(w)?, triangle_to_c(u)?);
+    ((on_w.0 == c) != (on_u.0 == c)).then_some([on_w, on_u])
+}
+
+/// The squared inradius of triangle (a, b, c): the distance from its farthest inner
+/// point (the incentre) to its edges, twice its area over its perimeter.
+fn inradius2(a: Vec3, b: Vec3, c: Vec3) -> f32 {
+    let twice_area2 = (b - a).cross(c - a).length_squared();
+    let perimeter = a.distance(b) + b.distance(c) + c.distance(a);
+    if perimeter > 0.0 {
+        twice_area2 / (perimeter * perimeter)
+    } else {
+        0.0
+    }
 }
 
 /// The (scaled) normal of triangle (w, a, b) once corner w moves to `p`, or `None` if the

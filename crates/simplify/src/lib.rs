@@ -240,8 +240,10 @@ pub struct Simplified {
     /// costs of the collapses merged into it, summed in squares) plus half its own.
     /// `compare`'s Hausdorff distance on the shared models is at most 25 % above it with
     /// either placement (rocker-arm at 25 %; before the drift counted, twice it with
-    /// [`Placement::Optimal`], teapot at 10 %). 0 when nothing collapsed or everything
-    /// collapsed within planes.
+    /// [`Placement::Optimal`], teapot at 10 %), but for beetle at 10 % with optimal
+    /// placement, 54 %: a face bridging a concave cut-out, the surface's distance from
+    /// the input, which no measure at a vertex sees. 0 when nothing collapsed or
+    /// everything collapsed within planes.
     pub error: f32,
     /// Whether the target was met: the triangle count for [`Target::Ratio`] and
     /// [`Target::Triangles`]; always true for [`Target::MaxError`], whose bound holds.

@@ -294,6 +294,75 @@ fn watertight_stays_watertight() {
     }
 }
 
+/// A sphere with a pinhole: one of its triangles is replaced by a ring of six around a
+/// hole a twentieth its size (three boundary edges, an inradius of 0.1 % of the
+/// diagonal). The link condition alone would keep the hole, and the triangles around it,
+/// at every target; the simplifier closes it on the way down, and what comes out is
+/// closed, manifold, faces outward and within a quarter of the Hausdorff error of the
+/// whole sphere simplified to as many triangles (1.93 against 1.72 % of the diagonal).
+#[test]
+fn a_pinhole_closes_and_the_sphere_is_whole_again() {
+    let mut mesh = sphere(16, 24);
+    let t = 200;
+    let [a, b, c] = mesh.triangle(t);
+    let centre =
+        (mesh.positions[a as usize] + mesh.positions[b as usize] + mesh.positions[c as usize])
+            / 3.0;
+    let [p, q, r] = [a, b, c].map(|v| {
+        mesh.positions
+            .push((centre + (mesh.positions[v as usize] - centre) * 0.05).normalize());
+        mesh.positions.len() as u32 - 1
+    });
+    mesh.indices.splice(
+        3 * t..3 * t + 3,
+        [a, b, q, a, q, p, b, c, r, b, r, q, c, a, p, c, p, r],
+    );
+    mesh.material_ranges[0].triangle_count += 5;
+    let stats = topology_stats(&mesh);
+    assert_eq!((stats.boundary_edges, stats.non_manifold_edges), (3, 0));
+    let result = run(&mesh, Target::Ratio(0.25));
+    assert!(result.target_reached);
+    let stats = topology_stats(&result.mesh);
+    assert_eq!(
+        (stats.boundary_edges, stats.non_manifold_edges),
+        (0, 0),
+        "the pinhole is still open"
+    );
+    for t in 0..result.triangles {
+        let [a, b, c] = result
+            .mesh
+            .triangle(t)
+            .map(|i| result.mesh.positions[i as usize]);
+        assert!(
+            face_normal(&result.mesh, t).dot(a + b + c) > 0.0,
+            "{t} flipped"
+        );
+    }
+    let closed = compare(&mesh, &result.mesh, &CompareOptions::default()).hausdorff;
+    let whole = run(&sphere(16, 24), Target::Triangles(result.triangles));
+    let sphere_alone = compare(&sphere(16, 24), &whole.mesh, &CompareOptions::default());
+    assert!(
+        closed < 1.25 * sphere_alone.hausdorff,
+        "{closed} against {}",
+        sphere_alone.hausdorff
+    );
+}
+
+/// A flat disk's rim is a boundary loop like a hole's, and down to three edges it would
+/// close the same way — folding the disk onto itself into two coincident sheets. It
+/// stays a disk: one boundary loop, every face facing +z.
+#[test]
+fn a_disk_whose_rim_is_down_to_three_edges_does_not_fold_shut() {
+    let mesh = grid(4, 4);
+    let result = run(&mesh, Target::Triangles(1));
+    let stats = topology_stats(&result.mesh);
+    assert!(stats.boundary_edges >= 3, "{stats:?}");
+    assert_eq!(stats.duplicate_triangles, 0);
+    for t in 0..result.triangles {
+        assert!(face_normal(&result.mesh, t).z > 0.0, "{t} folded over");
+    }
+}
+
 /// No face of a simplified sphere turns inward.
 #[test]
 fn no_face_flips_on_a_sphere() {
