@@ -54,69 +54,6 @@ pub(crate) fn face_normal(topology: &Topology, t: usize) -> DVec3 {
     (p(1) - p(0)).cross(p(2) - p(0))
 }
 
-/// One vertex's fan as its next and previous corners, for counting the triangles on
-/// each of its edges. A fan of up to [`SMALL_FAN`] corners — nearly all of them — lives
-/// in fixed arrays padded with [`NONE`], whose fixed-length compares compile to a few
-/// vector instructions with no loop; a larger one in the heap buffers.
-struct FanCorners {
-    small: bool,
-    next8: [u32; SMALL_FAN],
-    prev8: [u32; SMALL_FAN],
-    next: Vec<u32>,
-    prev: Vec<u32>,
-}
-
-const SMALL_FAN: usize = 8;
-
-impl FanCorners {
-    fn load(&mut self, fan: &[FanEntry]) {
-        self.small = fan.len() <= SMALL_FAN;
-        if self.small {
-            self.next8 = [NONE; SMALL_FAN];
-            self.prev8 = [NONE; SMALL_FAN];
-            for (k, e) in fan.iter().enumerate() {
-                self.next8[k] = e.next;
-                self.prev8[k] = e.prev;
-            }
-        } else {
-            self.next.clear();
-            self.prev.clear();
-            self.next.extend(fan.iter().map(|e| e.next));
-            self.prev.extend(fan.iter().map(|e| e.prev));
-        }
-    }
-
-    /// How many corners have `b` as their previous corner, and how many as their next.
-    #[inline]
-    fn count(&self, b: u32) -> (u32, u32) {
-        #[inline]
-        fn equal(values: &[u32], b: u32) -> u32 {
-            values.iter().map(|&v| u32::from(v == b)).sum()
-        }
-        if self.small {
-            (equal(&self.prev8, b), equal(&self.next8, b))
-        } else {
-            (equal(&self.prev, b), equal(&self.next, b))
-        }
-    }
-
-    fn prev(&self, k: usize) -> u32 {
-        if self.small {
-            self.prev8[k]
-        } else {
-            self.prev[k]
-        }
-    }
-
-    fn next(&self, k: usize) -> u32 {
-        if self.small {
-            self.next8[k]
-        } else {
-            self.next[k]
-        }
-    }
-}
-
 /// Classifies every edge of `topology` (whose `fans` must be current); `unit_normals`
 /// are the faces' unit normals (zero for a degenerate face) and `crease_cos` is the
 /// cosine of the crease angle.
@@ -135,16 +72,8 @@ pub(crate) fn classify(
     let mut open = vec![0u8; topology.position.len()];
     let mut constrained = Vec::new();
     let ca = &topology.corner_attribute;
-    let mut corners = FanCorners {
-        small: true,
-        next8: [NONE; SMALL_FAN],
-        prev8: [NONE; SMALL_FAN],
-        next: Vec::new(),
-        prev: Vec::new(),
-    };
     for a in 0..topology.position.len() as u32 {
         let fan = fans.of(a);
-        corners.load(fan);
         for (i, e) in fan.iter().enumerate() {
             let b = e.next;
             // An edge with a twin half-edge b → a is decided from b's side when b is
@@ -153,23 +82,26 @@ pub(crate) fn classify(
             if a > b && fan.iter().any(|f| f.prev == b) {
                 continue;
             }
-            // Other triangles on a–b: those whose previous corner is b run b → a, as
-            // consistent winding has it; those whose next corner is b (other than this
-            // one) run a → b again. Counted first; the one other triangle is looked up
-            // only when it is alone.
-            let (twins, nexts) = corners.count(b);
-            let repeats = nexts - 1;
+            // Other triangles on a–b, in one sweep of the fan: those whose previous
+            // corner is b run b → a, as consistent winding has it; those whose next
+            // corner is b (other than this one) run a → b again. Where there is one
+            // other triangle, it is the one the sweep last met.
+            let (mut twins, mut repeats, mut last) = (0u32, 0u32, 0);
+            for (j, f) in fan.iter().enumerate() {
+                let twin = f.prev == b;
+                let repeat = f.next == b && j != i;
+                twins += u32::from(twin);
+                repeats += u32::from(repeat);
+                if twin || repeat {
+                    last = j;
+                }
+            }
             let count = twins + repeats;
             let consistent = twins == 1 && repeats == 0;
             let c = e.corner;
             let t = (c / 3) as usize;
             let (c_b, _) = Topology::others(c);
-            let other = match (twins, repeats) {
-                (1, 0) => (0..fan.len()).find(|&j| corners.prev(j) == b),
-                (0, 1) => (0..fan.len()).find(|&j| j != i && corners.next(j) == b),
-                _ => None,
-            }
-            .map_or(NONE, |j| fan[j].corner);
+            let other = if count == 1 { fan[last].corner } else { NONE };
             let (border, feature, constraint) = match count {
                 0 => (true, true, true),
                 1 => {
