@@ -7,8 +7,8 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use meshwalk_mesh::Scene;
 use meshwalk_simplify::{
-    error_profile, simplify_with_progress, Placement, SimplifyError, SimplifyOptions, Target,
-    DEFAULT_CREASE_ANGLE_DEG, DEFAULT_FEATURE_WEIGHT, DEFAULT_INNER_FEATURE_WEIGHT,
+    error_profile, simplify_with_progress, Placement, Refusals, SimplifyError, SimplifyOptions,
+    Target, DEFAULT_CREASE_ANGLE_DEG, DEFAULT_FEATURE_WEIGHT, DEFAULT_INNER_FEATURE_WEIGHT,
 };
 
 use crate::load_args::LoadArgs;
@@ -218,6 +218,8 @@ fn simplify_scene(scene: &Scene, budget: &Budget, args: &SimplifyArgs) -> anyhow
     let started = Instant::now();
     let mut worst_error = 0.0f32;
     let mut short_of_target = Vec::new();
+    // What held those objects back, summed.
+    let mut refused = Refusals::default();
     let scene_diagonal = scene.aabb().diagonal();
     let bar = progress_bar(scene.triangle_count(), "simplify");
     let mut result = scene.clone();
@@ -249,6 +251,10 @@ fn simplify_scene(scene: &Scene, budget: &Budget, args: &SimplifyArgs) -> anyhow
         }
         if !simplified.target_reached {
             short_of_target.push(object.name.clone());
+            let r = simplified.refused;
+            refused.topology += r.topology;
+            refused.seams += r.seams;
+            refused.faces += r.faces;
         }
         object.mesh = simplified.mesh;
         bar.set_position(before + triangles);
@@ -260,18 +266,43 @@ fn simplify_scene(scene: &Scene, budget: &Budget, args: &SimplifyArgs) -> anyhow
         worst_error
     );
     if let Some(first) = short_of_target.first() {
-        let hint = if args.tear_seams {
-            ""
-        } else {
-            " (--tear-seams lets them go on where UV or normal seams hold them)"
+        let objects = match short_of_target.len() {
+            1 => format!("`{first}`"),
+            n => format!("{n} objects (e.g. `{first}`)"),
         };
         eprintln!(
-            "note: {} objects (e.g. `{first}`) stopped short of the target: further collapses \
-             would flip faces, tear seams or break the surface{hint}",
-            short_of_target.len()
+            "note: {objects} stopped short of the target: {}",
+            why_short(&refused, args.tear_seams)
         );
     }
     Ok(result)
+}
+
+/// What refused the collapses left to objects that stopped short, in words, with a hint
+/// where an option would let them go on.
+fn why_short(refused: &Refusals, tearing: bool) -> String {
+    let reasons: Vec<String> = [
+        (
+            refused.topology,
+            "would have pinched the surface or merged sheets at its borders and non-manifold edges",
+        ),
+        (refused.seams, "would have torn a UV or normal seam"),
+        (refused.faces, "would have flipped or folded a face"),
+    ]
+    .iter()
+    .filter(|(count, _)| *count > 0)
+    .map(|(count, what)| format!("{count} {what}"))
+    .collect();
+    let hint = if refused.seams > 0 && !tearing {
+        " (--tear-seams lets the seams go)"
+    } else {
+        ""
+    };
+    if reasons.is_empty() {
+        "nothing was left to collapse".into()
+    } else {
+        format!("of the collapses left, {}{hint}", reasons.join(", "))
+    }
 }
 
 /// How to share a budget of triangles among a scene's objects by the error each reduction

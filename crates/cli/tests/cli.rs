@@ -272,6 +272,10 @@ fn simplify_tears_seams_only_when_asked() {
     assert!(output.status.success(), "{}", stderr(&output));
     let message = stderr(&output);
     assert!(message.contains("stopped short of the target"), "{message}");
+    assert!(
+        message.contains("would have torn a UV or normal seam"),
+        "{message}"
+    );
     assert!(message.contains("--tear-seams"), "{message}");
     assert_eq!(triangles_in(&kept), 760);
     let torn = dir.join("torn.glb");
@@ -283,6 +287,40 @@ fn simplify_tears_seams_only_when_asked() {
         stderr(&output)
     );
     assert_eq!(triangles_in(&torn), 190);
+}
+
+/// Beetle cannot reach 1 %: the note says what held it back — mostly faces that would
+/// fold and the sheets of its non-manifold edges — and, once seams may tear, no longer
+/// suggests tearing them.
+#[test]
+fn simplify_says_what_stopped_it_short() {
+    let Some(beetle) = shared("models/beetle.obj") else {
+        return;
+    };
+    let dir = TempDir::new("short");
+    let out = dir.join("beetle.glb");
+    for extra in [None, Some("--tear-seams")] {
+        let mut args = vec!["simplify", &beetle, &out, "--ratio", "0.01"];
+        args.extend(extra);
+        args.push("--force");
+        let output = meshwalk(&args);
+        assert!(output.status.success(), "{}", stderr(&output));
+        let message = stderr(&output);
+        let note = message
+            .lines()
+            .find(|l| l.starts_with("note:"))
+            .unwrap_or_else(|| panic!("no note:\n{message}"));
+        assert!(
+            note.contains("`VWBUG` stopped short of the target"),
+            "{note}"
+        );
+        assert!(note.contains("non-manifold edges"), "{note}");
+        assert!(
+            note.contains("would have flipped or folded a face"),
+            "{note}"
+        );
+        assert_eq!(note.contains("--tear-seams"), extra.is_none(), "{note}");
+    }
 }
 
 /// `--triangles` on a scene shares the budget by error, not by size: a house of 83

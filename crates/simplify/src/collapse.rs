@@ -45,7 +45,7 @@ use crate::bvh::{Bvh, Near};
 use crate::classify::{border_flags, classify, face_normal, BORDER, FEATURE, LOCKED};
 use crate::quadric::{uv_gradients, Quadric, UvQuadric, LANES};
 use crate::weld::{FanEntry, Fans, Topology, NONE};
-use crate::Stop;
+use crate::{Refusals, Stop};
 
 /// meshoptimizer's flip threshold: a face may turn by at most ~75° (cos = 0.25) in one
 /// collapse. The pure test (cos > 0) lets a chain of near-90° turns fold a face over.
@@ -152,11 +152,21 @@ pub(crate) struct Outcome {
     /// Largest raw cost among the collapses done.
     pub(crate) max_cost: f32,
     pub(crate) stop: Stop,
+    /// What refused the last pass's collapses, if the run stopped for want of a valid one.
+    pub(crate) refused: Refusals,
     /// Final working position of each welded vertex that a full collapse moved (`None`
     /// for the rest, which stand where the input put them).
     pub(crate) moved: Vec<Option<Vec3>>,
     /// Every collapse in order, when [`Settings::record`] asked for it.
     pub(crate) log: Vec<Undo>,
+}
+
+/// The rule that refuses a collapse (counted in [`Refusals`]).
+#[derive(Clone, Copy, Debug)]
+enum Refusal {
+    Topology,
+    Seams,
+    Faces,
 }
 
 /// A vertex's proposal: collapse `from` onto `to` at heap `key`, with raw cost `raw`
@@ -251,6 +261,8 @@ pub(crate) struct Engine {
     /// For that collapse, the triangles that come to share the new interior edge u–c
     /// (w's and u's), each as its corners after w or u in winding order.
     hole_sides: [(u32, u32); 2],
+    /// What refused collapses in this pass (see [`Refusals`]).
+    refusals: Refusals,
     /// Vertices whose last boundary edges a closed hole may have taken: their border
     /// flags are worked out again at the next pass start.
     unbordered: Vec<u32>,
@@ -359,6 +371,7 @@ impl Engine {
             edge_triangles: Vec::with_capacity(4),
             closes_hole: NONE,
             hole_sides: [(NONE, NONE); 2],
+            refusals: Refusals::default(),
             unbordered: Vec::new(),
             min_height2: min_height2(&topo),
             record: settings.record,
@@ -790,13 +803,31 @@ impl Engine {
     /// non-degenerate and seam-consistent. On success, returns the number of triangles
     /// the collapse removes, and `self.map` holds the attribute-copy mapping.
     fn valid(&mut self, w: u32, u: u32) -> Option<usize> {
+        match self.check(w, u) {
+            Ok(shared) => Some(shared),
+            Err(refusal) => {
+                let counter = match refusal {
+                    Refusal::Topology => &mut self.refusals.topology,
+                    Refusal::Seams => &mut self.refusals.seams,
+                    Refusal::Faces => &mut self.refusals.faces,
+                };
+                *counter += 1;
+                None
+            }
+        }
+    }
+
+    /// [`Engine::valid`], saying which rule refuses the collapse.
+    fn check(&mut self, w: u32, u: u32) -> Result<usize, Refusal> {
         let s = self.next_stamp();
         let shared = self.keeps_link(w, u, s)?;
         let (p, cost) = self.placement(w, u);
         (self.placed, self.placed_cost) = (p, cost);
-        let kept =
-            self.keeps_faces(w, u, p, s) && (self.closes_hole == NONE || self.closes_well(w, u, p));
-        kept.then_some(shared)
+        self.keeps_faces(w, u, p, s)?;
+        if self.closes_hole != NONE && !self.closes_well(w, u, p) {
+            return Err(Refusal::Faces);
+        }
+        Ok(shared)
     }
 
     /// For a collapse of w onto u (kept at `p`) that [`Engine::valid`] found to close a
@@ -831,7 +862,7 @@ impl Engine {
     ///
     /// Reads its arrays through local borrows: through `self` every access would reload
     /// each array's pointer and length after every write.
-    fn keeps_link(&mut self, w: u32, u: u32, s: u32) -> Option<usize> {
+    fn keeps_link(&mut self, w: u32, u: u32, s: u32) -> Result<usize, Refusal> {
         let Engine {
             fans,
             vertex_remap: remap,
@@ -869,9 +900,9 @@ impl Engine {
                 let to = ca[if a == u { c1 } else { c2 }];
                 let from = ca[c as usize];
                 match map.iter().find(|&&(f, _)| f == from) {
-                    Some(&(_, existing)) if existing != to => return None,
+                    Some(&(_, existing)) if existing != to => return Err(Refusal::Seams),
                     Some(_) => {}
-                    None if map.len() == MAX_COPIES => return None,
+                    None if map.len() == MAX_COPIES => return Err(Refusal::Seams),
                     None => map.push((from, to)),
                 }
             }
@@ -884,7 +915,7 @@ impl Engine {
         // the curve where the sheets meet.
         let border = flags[w as usize] & flags[u as usize] & BORDER != 0;
         if shared == 0 || (border && shared == 2) {
-            return None;
+            return Err(Refusal::Topology);
         }
         let mut common = 0;
         // The last triangles of a piece (when neither w nor u keeps one) stay: a
@@ -905,8 +936,9 @@ impl Engine {
             }
         }
         *closes_hole = NONE;
+        let keeps_a_piece = |shared| u_keeps.then_some(shared).ok_or(Refusal::Topology);
         if common == shared {
-            return u_keeps.then_some(shared);
+            return keeps_a_piece(shared);
         }
         // One exception: w, u and c bound a triangular hole — w–u, u–c and c–w are
         // boundary edges and no triangle spans them. The collapse closes it: u–c gets
@@ -916,26 +948,27 @@ impl Engine {
         // three edges and the triangles around them however far it is simplified
         // (beetle at 10 %: 13 such holes).
         if common != 2 || shared != 1 || !border {
-            return None;
+            return Err(Refusal::Topology);
         }
         // The common neighbour other than the edge triangle's opposite corner.
         let t = 3 * edge_triangles[0] as usize;
         let opposite = (topo.corner_vertex[t..t + 3].iter())
             .map(|&v| remap[v as usize])
-            .find(|&v| v != w && v != u)?;
+            .find(|&v| v != w && v != u);
         let c = (fans.of(u).iter())
             .filter_map(|&e| live(remap, e))
             .flat_map(|(a, b)| [a, b])
-            .find(|&y| y != opposite && mark[y as usize] == s + 1)?;
-        *hole_sides = hole_closed_by(fans, remap, w, u, c)?;
+            .find(|&y| Some(y) != opposite && mark[y as usize] == s + 1)
+            .ok_or(Refusal::Topology)?;
+        *hole_sides = hole_closed_by(fans, remap, w, u, c).ok_or(Refusal::Topology)?;
         *closes_hole = c;
-        u_keeps.then_some(shared)
+        keeps_a_piece(shared)
     }
 
     /// The geometric half of [`Engine::valid`], after [`Engine::keeps_link`] with the
     /// same stamp: whether the faces around w (and around u, if the collapse moves it
     /// to `p`) keep their orientation, their area and their charts.
-    fn keeps_faces(&mut self, w: u32, u: u32, p: Vec3, s: u32) -> bool {
+    fn keeps_faces(&mut self, w: u32, u: u32, p: Vec3, s: u32) -> Result<(), Refusal> {
         let Engine {
             fans,
             vertex_remap: remap,
@@ -965,7 +998,7 @@ impl Engine {
             let copy = ca[c as usize];
             if !map.iter().any(|&(f, _)| f == copy) {
                 if *keep_seams || map.len() == MAX_COPIES {
-                    return false;
+                    return Err(Refusal::Seams);
                 }
                 map.push((copy, map[0].1));
             }
@@ -977,14 +1010,14 @@ impl Engine {
                     matches!(live(remap, e), Some((x, y)) if (x == a && y == b) || (x == b && y == a))
                 })
             {
-                return false;
+                return Err(Refusal::Faces);
             }
             let (pa, pb) = (position[a as usize], position[b as usize]);
             let Some(normal) = moved_face(pw, p, pa, pb, min_height2) else {
-                return false;
+                return Err(Refusal::Faces);
             };
             if turns_away(source_normal[(c / 3) as usize], normal) || !faces_input(pa, pb) {
-                return false;
+                return Err(Refusal::Faces);
             }
             lift = larger(lift, height2(normal, pw - p));
         }
@@ -999,18 +1032,18 @@ impl Engine {
                 }
                 let (pa, pb) = (position[a as usize], position[b as usize]);
                 let Some(normal) = moved_face(pu, p, pa, pb, min_height2) else {
-                    return false;
+                    return Err(Refusal::Faces);
                 };
                 if turns_away(source_normal[(e.corner / 3) as usize], normal)
                     || !faces_input(pa, pb)
                 {
-                    return false;
+                    return Err(Refusal::Faces);
                 }
                 lift = larger(lift, height2(normal, pu - p));
             }
         }
         self.lift = lift;
-        true
+        Ok(())
     }
 
     /// Applies the collapse of x onto y that [`Engine::valid`] just accepted (`shared`
@@ -1431,6 +1464,7 @@ impl Engine {
             };
             let start_triangles = self.live_triangles;
             self.bound_hit = false;
+            self.refusals = Refusals::default();
             let mut next = 0;
             self.deferred.clear();
             loop {
@@ -1522,6 +1556,11 @@ impl Engine {
         };
         self.compact();
         Outcome {
+            refused: if stop == Stop::NoValidCollapse {
+                self.refusals
+            } else {
+                Refusals::default()
+            },
             moved: if self.optimal {
                 self.position
                     .iter()

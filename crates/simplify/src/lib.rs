@@ -209,8 +209,25 @@ pub enum Stop {
     /// The next collapse would have exceeded [`Target::MaxError`].
     ErrorBound,
     /// Every remaining collapse would flip or degenerate a face, tear a seam or break
-    /// manifoldness: this is as close to the target as the rules allow.
+    /// manifoldness: this is as close to the target as the rules allow
+    /// ([`Simplified::refused`] counts which).
     NoValidCollapse,
+}
+
+/// What refused the collapses that were left when a run stopped with
+/// [`Stop::NoValidCollapse`], counted over its last pass: the one that tried every
+/// remaining proposal, and the alternatives of each, and applied none. All 0 for any
+/// other stop.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Refusals {
+    /// The link condition: the collapse would pinch the surface into a non-manifold
+    /// vertex (two borders joined across it, two sheets of a non-manifold edge merged)
+    /// or take the last triangles of a piece.
+    pub topology: usize,
+    /// A UV or normal seam would tear (see [`SimplifyOptions::keep_seams`]).
+    pub seams: usize,
+    /// A face would flip, fold onto another, lose its area or face away from the input.
+    pub faces: usize,
 }
 
 /// The simplified mesh and what it cost.
@@ -250,6 +267,8 @@ pub struct Simplified {
     pub target_reached: bool,
     /// Why it stopped.
     pub stop: Stop,
+    /// What held it back, when it stopped with [`Stop::NoValidCollapse`].
+    pub refused: Refusals,
 }
 
 /// Bad input to [`simplify`].
@@ -404,6 +423,7 @@ fn run(
             _ => triangles <= target_triangles,
         },
         stop: outcome.stop,
+        refused: outcome.refused,
     };
     Ok((result, std::mem::take(&mut outcome.log), base))
 }

@@ -252,6 +252,12 @@ fn teapot_reaches_1_percent_and_beetle_stops_at_its_non_manifold_edges() {
     );
     assert_eq!(result.stop, Stop::NoValidCollapse);
     assert!(result.triangles <= 120, "{}", result.triangles);
+    // What the last pass refused: merging sheets (the link condition) and folding faces.
+    assert!(
+        result.refused.topology > 0 && result.refused.faces > 0,
+        "{:?}",
+        result.refused
+    );
     assert!(
         2 * borders.on_non_manifold > vertices,
         "{} of {vertices}",
