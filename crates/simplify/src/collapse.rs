@@ -129,7 +129,7 @@ pub(crate) struct Settings {
     /// aims at its share of the goal, and towards a far target the first passes' goal
     /// ranks beyond every proposal: they apply each one whose endpoints are free, however
     /// dear, and the run only evens out later (the tuned passes do best at the target
-    /// itself, so only an error profile asks for this).
+    /// itself, so only a progressive stream and an error profile ask for this).
     pub(crate) steady_passes: bool,
 }
 

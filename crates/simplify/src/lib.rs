@@ -337,11 +337,10 @@ type Triangles = Vec<(u32, [u32; 3])>;
 enum Run {
     /// Its result.
     Result,
-    /// Its result and every collapse (a progressive mesh).
-    Stream,
-    /// Every collapse, each state on the way as good as a run to it would make (an error
-    /// profile; `collapse::Settings::steady_passes`).
-    Profile,
+    /// Its result and every collapse, each state on the way about as good as a run to it
+    /// would make (a progressive mesh, an error profile;
+    /// `collapse::Settings::steady_passes`).
+    Steps,
 }
 
 fn run(
@@ -373,8 +372,8 @@ fn run(
         keep_seams: options.keep_seams,
         uv_weight: options.uv_weight,
         strict_orientation: options.strict_orientation,
-        record: kind != Run::Result,
-        steady_passes: kind == Run::Profile,
+        record: kind == Run::Steps,
+        steady_passes: kind == Run::Steps,
     };
     let mut outcome =
         collapse::Engine::new(topology, mesh.uvs.as_deref(), &settings).run(&settings, progress);
@@ -401,7 +400,7 @@ fn run(
             }
         }
     }
-    let base: Triangles = if kind != Run::Result {
+    let base: Triangles = if kind == Run::Steps {
         topo.source_triangle
             .iter()
             .zip(topo.corner_attribute.chunks_exact(3))
@@ -507,7 +506,8 @@ pub struct VertexSplit {
 /// attributes of the vertices it brings in (as `vertex_origin` does for the base).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Progressive {
-    /// The coarsest level, as [`simplify`] returns it for the same options.
+    /// The coarsest level, at the target (see [`progressive`] for how it compares with
+    /// [`simplify`]'s).
     pub base: Simplified,
     /// The splits, in the order to apply them (the reverse of the collapses).
     pub splits: Vec<VertexSplit>,
@@ -530,7 +530,7 @@ pub fn error_profile(
     mesh: &IndexedMesh,
     options: &SimplifyOptions,
 ) -> Result<Vec<(usize, f32)>, SimplifyError> {
-    let (result, log, _) = run(mesh, options, Run::Profile, &mut |_| {})?;
+    let (result, log, _) = run(mesh, options, Run::Steps, &mut |_| {})?;
     // The log holds what each collapse removed; count back from the result.
     let mut after = vec![0; log.len()];
     let mut triangles = result.triangles;
@@ -549,9 +549,17 @@ pub fn error_profile(
         .collect())
 }
 
-/// Simplifies `mesh` as [`simplify`] does (endpoint placement: `options.placement` is
-/// not used, since a vertex split restores vertices where they were) and records the
+/// Simplifies `mesh` to `options`' target (endpoint placement: `options.placement` is not
+/// used, since a vertex split restores vertices where they were) and records the
 /// collapses as a stream of vertex splits.
+///
+/// A phone shows every level of the stream on its way, not only the last, so the run
+/// takes [`error_profile`]'s steady passes: each level is about as good as a run of
+/// [`simplify`] to it. Streamed to 10 %, bunny, rocker-arm, spot and fandisk are within
+/// 0.91–1.11 of `simplify`'s Hausdorff error at 50 and 25 % (fandisk at 50 %, 1.48 of
+/// 0.0004 % of the diagonal), where `simplify`'s own passes gave 1.34–2.25 (fandisk at
+/// 50 %, 46): those aim at the target and only even out near it. The base pays for
+/// that: 1.01–1.16 times `simplify`'s error at 10 %.
 pub fn progressive(
     mesh: &IndexedMesh,
     options: &SimplifyOptions,
@@ -560,7 +568,7 @@ pub fn progressive(
         placement: Placement::Endpoint,
         ..*options
     };
-    let (base, mut log, base_triangles) = run(mesh, &options, Run::Stream, &mut |_| {})?;
+    let (base, mut log, base_triangles) = run(mesh, &options, Run::Steps, &mut |_| {})?;
     log.reverse();
     Ok(Progressive {
         base,

@@ -10,7 +10,7 @@ use common::models::{all_seams, load, MODELS};
 use meshwalk_geom::Vec3;
 use meshwalk_mesh::{topology_stats, IndexedMesh};
 use meshwalk_simplify::{
-    compare, simplify, CompareOptions, Placement, SimplifyOptions, Stop, Target,
+    compare, progressive, simplify, CompareOptions, Placement, SimplifyOptions, Stop, Target,
 };
 
 #[test]
@@ -73,6 +73,51 @@ fn shared_models_reach_50_25_10_percent_validly() {
     }
 }
 
+/// Every level of a progressive stream is about as good as a direct run to it: streamed
+/// to 10 %, the level at 50 % and at 25 % of the triangles is within a fifth of
+/// `simplify`'s Hausdorff error there (errors under 0.001 % of the diagonal count as
+/// equal), and so is the base at 10 %. With `simplify`'s own passes, which aim at the
+/// target, the levels on the way were 1.34–2.25 times it (fandisk at 50 %, 46).
+#[test]
+fn every_level_of_a_progressive_stream_is_about_as_good_as_a_direct_run() {
+    let options = |ratio: f32| SimplifyOptions {
+        target: Target::Ratio(ratio),
+        ..SimplifyOptions::default()
+    };
+    let hausdorff = |mesh: &IndexedMesh, other: &IndexedMesh| {
+        compare(mesh, other, &CompareOptions::default()).hausdorff
+    };
+    for name in ["stanford-bunny", "rocker-arm", "spot", "fandisk"] {
+        let Some(mesh) = load(name) else { continue };
+        let stream = progressive(&mesh, &options(0.1)).unwrap();
+        for ratio in [0.5f32, 0.25, 0.1] {
+            let wanted = (f64::from(ratio) * mesh.triangle_count() as f64).round() as usize;
+            // The fewest splits that bring the level up to the wanted count.
+            let (mut fewest, mut most) = (0, stream.splits.len());
+            while fewest < most {
+                let middle = (fewest + most) / 2;
+                if stream.refine(middle).0.triangle_count() < wanted {
+                    fewest = middle + 1;
+                } else {
+                    most = middle;
+                }
+            }
+            let (level, _) = stream.refine(fewest);
+            let direct = simplify(&mesh, &options(ratio)).unwrap();
+            let (streamed, direct) = (hausdorff(&mesh, &level), hausdorff(&mesh, &direct.mesh));
+            eprintln!(
+                "{name} at {ratio}: streamed {} triangles {streamed:.6}, direct {direct:.6} ({:.2})",
+                level.triangle_count(),
+                streamed / direct
+            );
+            assert!(
+                streamed <= 1.2 * direct + 1e-5,
+                "{name} at {ratio}: streamed {streamed}, direct {direct}"
+            );
+        }
+    }
+}
+
 /// The progressive stream of a real model at 10 % rebuilds it bit for bit.
 #[test]
 fn progressive_streams_rebuild_shared_models_exactly() {
@@ -82,7 +127,7 @@ fn progressive_streams_rebuild_shared_models_exactly() {
             target: Target::Ratio(0.1),
             ..SimplifyOptions::default()
         };
-        let pm = meshwalk_simplify::progressive(&mesh, &options).unwrap();
+        let pm = progressive(&mesh, &options).unwrap();
         assert!(pm.base.target_reached, "{name}");
         let (half, _) = pm.refine(pm.splits.len() / 2);
         half.validate().unwrap();

@@ -614,16 +614,16 @@ fn optimal_placement_keeps_borders_in_place() {
     }
 }
 
-/// Checks a progressive mesh: the unrefined level is the simplifier's result, every
-/// prefix of the split stream gives a valid mesh one collapse finer, and the whole
-/// stream gives back the input bit for bit.
+/// Checks a progressive mesh: the unrefined level is at the target, every prefix of the
+/// split stream gives a valid mesh one collapse finer, and the whole stream gives back
+/// the input bit for bit.
 fn check_progressive(mesh: &IndexedMesh, target: Target) -> usize {
     let options = SimplifyOptions {
         target,
         ..SimplifyOptions::default()
     };
     let pm = progressive(mesh, &options).unwrap();
-    assert_eq!(pm.base, simplify(mesh, &options).unwrap());
+    assert!(pm.base.target_reached, "{:?}", pm.base.stop);
     let (base, origin) = pm.refine(0);
     assert_eq!((&base, &origin), (&pm.base.mesh, &pm.base.vertex_origin));
     let mut triangles = base.triangle_count();
