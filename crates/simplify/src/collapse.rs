@@ -122,7 +122,7 @@ pub(crate) struct Settings {
     pub(crate) uv_weight: f32,
     /// Whether every changed face must also face the way the input's nearest face does.
     pub(crate) strict_orientation: bool,
-    /// Whether to log every collapse for a progressive mesh.
+    /// Whether to log every collapse (for a progressive mesh or an error profile).
     pub(crate) record: bool,
     /// Whether every state the run passes through must be about as good a simplification
     /// as a run to it would make (see [`STEADY_PASS_RANK`]), not only its result. A pass
