@@ -676,7 +676,17 @@ impl Engine {
             // fan entry is live and unremapped, so that is y appearing once, or three
             // times or more, among the fan's next and previous corners: counted in one
             // sort of those rather than a sweep of the fan per candidate.
-            let mut neighbours: Vec<u32> = fan.iter().flat_map(|e| [e.next, e.prev]).collect();
+            // Most fans fit in a stack buffer; a proposal allocates only for the rest.
+            let (mut stack, mut heap) = ([NONE; 2 * LANES], Vec::new());
+            let neighbours: &mut [u32] = if fan.len() <= LANES {
+                &mut stack[..2 * fan.len()]
+            } else {
+                heap.resize(2 * fan.len(), NONE);
+                &mut heap
+            };
+            for (pair, e) in neighbours.chunks_exact_mut(2).zip(fan) {
+                pair.copy_from_slice(&[e.next, e.prev]);
+            }
             neighbours.sort_unstable();
             let mut along = neighbours
                 .chunk_by(|a, b| a == b)
