@@ -21,6 +21,14 @@ fn run(mesh: &IndexedMesh, target: Target) -> meshwalk_simplify::Simplified {
     result
 }
 
+/// The first triangle of a mesh around the origin (a sphere) that faces inward, if any.
+fn turned_inward(mesh: &IndexedMesh) -> Option<usize> {
+    (0..mesh.triangle_count()).find(|&t| {
+        let [a, b, c] = mesh.triangle(t).map(|i| mesh.positions[i as usize]);
+        face_normal(mesh, t).dot(a + b + c) <= 0.0
+    })
+}
+
 fn origins(result: &meshwalk_simplify::Simplified) -> Vec<u32> {
     result.vertex_origin.clone()
 }
@@ -271,13 +279,7 @@ fn watertight_stays_watertight() {
     let mesh = sphere(8, 12);
     let stats = topology_stats(&mesh);
     assert_eq!((stats.boundary_edges, stats.non_manifold_edges), (0, 0));
-    for t in 0..mesh.triangle_count() {
-        let [a, b, c] = mesh.triangle(t).map(|i| mesh.positions[i as usize]);
-        assert!(
-            face_normal(&mesh, t).dot(a + b + c) > 0.0,
-            "sphere faces outward"
-        );
-    }
+    assert_eq!(turned_inward(&mesh), None, "the sphere faces outward");
     for target in [100, 50, 20, 8, 4, 0] {
         let result = run(&mesh, Target::Triangles(target));
         let stats = topology_stats(&result.mesh);
@@ -328,16 +330,7 @@ fn a_pinhole_closes_and_the_sphere_is_whole_again() {
         (0, 0),
         "the pinhole is still open"
     );
-    for t in 0..result.triangles {
-        let [a, b, c] = result
-            .mesh
-            .triangle(t)
-            .map(|i| result.mesh.positions[i as usize]);
-        assert!(
-            face_normal(&result.mesh, t).dot(a + b + c) > 0.0,
-            "{t} flipped"
-        );
-    }
+    assert_eq!(turned_inward(&result.mesh), None, "flipped");
     let closed = compare(&mesh, &result.mesh, &CompareOptions::default()).hausdorff;
     let whole = run(&sphere(16, 24), Target::Triangles(result.triangles));
     let sphere_alone = compare(&sphere(16, 24), &whole.mesh, &CompareOptions::default());
@@ -368,16 +361,7 @@ fn a_disk_whose_rim_is_down_to_three_edges_does_not_fold_shut() {
 fn no_face_flips_on_a_sphere() {
     let result = run(&sphere(16, 24), Target::Triangles(20));
     assert!(result.target_reached);
-    for t in 0..result.triangles {
-        let [a, b, c] = result
-            .mesh
-            .triangle(t)
-            .map(|i| result.mesh.positions[i as usize]);
-        assert!(
-            face_normal(&result.mesh, t).dot(a + b + c) > 0.0,
-            "triangle {t} flipped"
-        );
-    }
+    assert_eq!(turned_inward(&result.mesh), None, "flipped");
 }
 
 /// A star-shaped flat fan: pulling the centre onto a tip would fold the far triangles,
@@ -561,13 +545,7 @@ fn optimal_placement_moves_vertices_and_keeps_the_sphere() {
         ),
         (0, 0, 0)
     );
-    for t in 0..result.triangles {
-        let [a, b, c] = result
-            .mesh
-            .triangle(t)
-            .map(|i| result.mesh.positions[i as usize]);
-        assert!(face_normal(&result.mesh, t).dot(a + b + c) > 0.0);
-    }
+    assert_eq!(turned_inward(&result.mesh), None);
     for p in &result.mesh.positions {
         assert!(p.is_finite());
         assert!((p.length() - 1.0).abs() < 0.1, "{p:?} left the unit sphere");
