@@ -284,7 +284,7 @@ fn why_short(refused: &Refusals, tearing: bool) -> String {
     let reasons: Vec<String> = [
         (
             refused.topology,
-            "would have pinched the surface or merged sheets at its borders and non-manifold edges",
+            "would have pinched the surface or merged sheets at borders and non-manifold edges",
         ),
         (refused.seams, "would have torn a UV or normal seam"),
         (refused.faces, "would have flipped or folded a face"),
