@@ -12,14 +12,17 @@ const SHAPING_CRATES: [&str; 6] = ["package", "simplify", "spatial", "mesh", "io
 
 fn main() {
     let manifest = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").expect("set by cargo"));
-    let crates = manifest.parent().expect("crates/package has a parent");
+    let workspace = manifest
+        .ancestors()
+        .nth(2)
+        .expect("crates/package lies two folders down the workspace");
     let mut files = Vec::new();
     for name in SHAPING_CRATES {
-        let source = crates.join(name).join("src");
+        let source = workspace.join("crates").join(name).join("src");
         println!("cargo:rerun-if-changed={}", source.display());
         collect(&source, &mut files);
     }
-    let lock = crates.join("../Cargo.lock");
+    let lock = workspace.join("Cargo.lock");
     println!("cargo:rerun-if-changed={}", lock.display());
     files.push(lock);
     // Sorted, and hashed by their path within the workspace: where the checkout lies
@@ -27,7 +30,7 @@ fn main() {
     files.sort();
     let mut hash = Fnv1a::default();
     for file in &files {
-        let relative = file.strip_prefix(crates).unwrap_or(file);
+        let relative = file.strip_prefix(workspace).unwrap_or(file);
         hash.field(relative.to_string_lossy().as_bytes());
         hash.field(&fs::read(file).unwrap_or_default());
     }
