@@ -264,8 +264,8 @@ fn edge_normals(mesh: &IndexedMesh) -> HashMap<(PositionKey, PositionKey), Vec<V
 
 /// The 1 % cases, where meshoptimizer stops at 108 of teapot's 63 triangles and
 /// at 56 of beetle's 21. Teapot reaches its target. Beetle stops short, at its
-/// non-manifold edges: 47 edges where three sheets meet (fenders and running boards on
-/// the body), along which a vertex may only slide, and whose sheets the link condition
+/// non-manifold edges: 47 edges where three sheets meet, running through its body, along
+/// which a vertex may only slide, and whose sheets the link condition
 /// keeps from merging (meshoptimizer has none, and folds them). At the stop, 116
 /// triangles, 39 of them are left and more than half the vertices lie on one. The holes no
 /// longer stop it: one down to three edges closes (when none could, every hole kept at
