@@ -76,8 +76,9 @@ pub struct SimplifyArgs {
     pub uv_weight: f32,
     /// The strictest orientation test: every face a collapse changes must face the way
     /// the original face nearest to it does, which also catches faces that span a fold
-    /// or a thin part (an ear, a leg) and would show their back. About 3–4 times slower,
-    /// and on such models it may stop short of low targets rather than break the rule.
+    /// or a thin part (an ear, a leg) and would show their back. 1.5–2.3 times slower on
+    /// the shared models (most where they have sharp creases or thin parts), and on such
+    /// models it may stop short of low targets rather than break the rule.
     #[arg(long)]
     pub strict_orientation: bool,
     /// Let collapses tear UV and normal seams: where a model's faces share positions but

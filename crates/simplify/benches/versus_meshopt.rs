@@ -355,6 +355,61 @@ fn texture_table(compare_options: &CompareOptions) -> String {
     table
 }
 
+/// `strict_orientation`'s own table: what the strictest orientation test costs against
+/// the default run of the same model and target (interleaved), in time, triangles
+/// reached and Hausdorff error — on the benchmark models and two with thin parts, where
+/// the default leaves faces pointing away from the nearest original face.
+fn orientation_table(compare_options: &CompareOptions) -> String {
+    let mut table = String::from(
+        "## Strict orientation (`strict_orientation`)\n\nmeshwalk endpoint placement, default \
+         and with `strict_orientation` (every changed face against the original face nearest \
+         to it), interleaved; time ratio = strict / default.\n\n\
+         | model | target | default tris | default ms | strict tris | strict ms | time ratio | \
+         default Hausdorff % | strict Hausdorff % |\n|---|---|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for name in MODELS.into_iter().chain(["cow", "teapot"]) {
+        let Some((mesh, _)) = load(name) else {
+            continue;
+        };
+        for ratio in [0.25f32, 0.1] {
+            let options = SimplifyOptions {
+                target: Target::Ratio(ratio),
+                ..SimplifyOptions::default()
+            };
+            let variants = [
+                options,
+                SimplifyOptions {
+                    strict_orientation: true,
+                    ..options
+                },
+            ];
+            let mut times = [Vec::with_capacity(RUNS), Vec::with_capacity(RUNS)];
+            let mut outputs = [None, None];
+            for _ in 0..RUNS {
+                for (k, options) in variants.iter().enumerate() {
+                    let start = Instant::now();
+                    outputs[k] = Some(simplify(&mesh, options).expect("valid mesh"));
+                    times[k].push(start.elapsed());
+                }
+            }
+            let [plain, strict] = outputs.map(|o| o.expect("ran"));
+            let [plain_ms, strict_ms] = times.map(median);
+            let [plain_error, strict_error] =
+                [&plain, &strict].map(|r| compare(&mesh, &r.mesh, compare_options).hausdorff);
+            table.push_str(&format!(
+                "| {name} | {:.0} % | {} | {plain_ms:.2} | {} | {strict_ms:.2} | {:.2} | {:.4} | {:.4} |\n",
+                ratio * 100.0,
+                plain.triangles,
+                strict.triangles,
+                strict_ms / plain_ms,
+                plain_error * 100.0,
+                strict_error * 100.0,
+            ));
+        }
+    }
+    table
+}
+
 fn main() {
     let mut table = String::new();
     // The first 14 columns are read by other tools: new columns go after them.
@@ -521,6 +576,8 @@ fn main() {
     print!("\n{summary}");
     let texture = texture_table(&compare_options);
     print!("\n{texture}");
+    let orientation = orientation_table(&compare_options);
+    print!("\n{orientation}");
     let open3d_note = match &open3d {
         Some(o) => format!(
             "Open3D columns: Open3D {}'s `simplify_quadric_decimation` (full collapse, the \
@@ -547,7 +604,7 @@ fn main() {
          another's three corners (`topology_stats`' duplicate triangles), the surface folded \
          flat onto itself; meshwalk refuses such collapses (the link condition), and a test \
          holds its every output to none.\n\n\
-         Machine: {}. (A shared machine; absolute times vary run to run, ratios less.)\n\n{table}\n{summary}\n{texture}",
+         Machine: {}. (A shared machine; absolute times vary run to run, ratios less.)\n\n{table}\n{summary}\n{texture}\n{orientation}",
         compare_options.area_samples,
         machine()
     );

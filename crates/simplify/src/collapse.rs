@@ -41,8 +41,8 @@ use std::collections::BinaryHeap;
 
 use meshwalk_geom::{closest_point_on_triangle, DVec3, Vec2, Vec3};
 
-use crate::bvh::{Bvh, Near};
 use crate::classify::{border_flags, classify, face_normal, BORDER, FEATURE, LOCKED};
+use crate::orientation::InputFaces;
 use crate::quadric::{uv_gradients, Quadric, UvQuadric, LANES};
 use crate::weld::{FanEntry, Fans, Topology, NONE};
 use crate::{Refusals, Stop};
@@ -997,10 +997,10 @@ impl Engine {
         let ca = &topo.corner_attribute[..];
         let (pw, pu) = (position[w as usize], position[u as usize]);
         let mut lift = 0.0f32;
-        let mut faces_input = |pa: Vec3, pb: Vec3| {
+        let mut faces_input = |pa: Vec3, pb: Vec3, corner: u32| {
             input_faces
                 .as_mut()
-                .is_none_or(|input| input.agrees(p, pa, pb))
+                .is_none_or(|input| input.agrees(p, pa, pb, corner / 3))
         };
         for &(c, a, b) in w_fan.iter() {
             // Every copy of w must move with a copy of u, or its chart would tear —
@@ -1026,7 +1026,7 @@ impl Engine {
             let Some(normal) = moved_face(pw, p, pa, pb, min_height2) else {
                 return Err(Refusal::Faces);
             };
-            if turns_away(source_normal[(c / 3) as usize], normal) || !faces_input(pa, pb) {
+            if turns_away(source_normal[(c / 3) as usize], normal) || !faces_input(pa, pb, c) {
                 return Err(Refusal::Faces);
             }
             lift = larger(lift, height2(normal, pw - p));
@@ -1045,7 +1045,7 @@ impl Engine {
                     return Err(Refusal::Faces);
                 };
                 if turns_away(source_normal[(e.corner / 3) as usize], normal)
-                    || !faces_input(pa, pb)
+                    || !faces_input(pa, pb, e.corner)
                 {
                     return Err(Refusal::Faces);
                 }
@@ -1585,57 +1585,6 @@ impl Engine {
             max_cost: self.max_cost_done,
             stop,
         }
-    }
-}
-
-/// The input's faces in the working frame, for the strictest orientation test: a face
-/// must have a positive dot product with the input face nearest to its centroid (of the
-/// faces tied for nearest, the one it agrees with best — a centroid over a crease or a
-/// corner is as near to the faces on every side of it).
-struct InputFaces {
-    bvh: Bvh,
-    normals: Vec<DVec3>,
-    near: Vec<Near>,
-}
-
-/// Input faces within this distance (a fraction of the bbox diagonal: the working
-/// frame's unit) of the nearest count as tied for nearest: far above rounding, far below
-/// any feature.
-const NEAREST_TIE: f64 = 1e-6;
-
-/// The smallest dot product of unit normals [`InputFaces::agrees`] accepts: a hair above
-/// 0, so that a face the f32 working positions put just past 90° from its nearest input
-/// face, and the input's own coordinates just short of it, cannot slip through.
-const NEAREST_AGREEMENT: f64 = 1e-3;
-
-impl InputFaces {
-    fn new(topo: &Topology) -> InputFaces {
-        let corners: Vec<[DVec3; 3]> = topo
-            .corner_vertex
-            .chunks_exact(3)
-            .map(|t| [t[0], t[1], t[2]].map(|v| topo.position[v as usize]))
-            .collect();
-        let normals = (0..topo.triangle_count())
-            .map(|t| face_normal(topo, t).normalize_or_zero())
-            .collect();
-        InputFaces {
-            bvh: Bvh::new(corners),
-            normals,
-            near: Vec::new(),
-        }
-    }
-
-    /// Whether the face (p, pa, pb) faces the way the input's nearest face does.
-    fn agrees(&mut self, p: Vec3, pa: Vec3, pb: Vec3) -> bool {
-        let [p, pa, pb] = [p, pa, pb].map(Vec3::as_dvec3);
-        let Some(normal) = (pa - p).cross(pb - p).try_normalize() else {
-            return false;
-        };
-        self.bvh
-            .nearest((p + pa + pb) / 3.0, |_| NEAREST_TIE, &mut self.near);
-        self.near
-            .iter()
-            .any(|n| normal.dot(self.normals[n.triangle as usize]) > NEAREST_AGREEMENT)
     }
 }
 

@@ -44,6 +44,7 @@ mod bvh;
 mod classify;
 mod collapse;
 mod compare;
+mod orientation;
 mod quadric;
 mod weld;
 
@@ -138,9 +139,11 @@ pub struct SimplifyOptions {
     /// The strictest orientation test: every face a collapse changes must face the way
     /// the input face nearest to its centroid does (dot product of their normals > 0),
     /// not only the way its own input face did. Catches faces that span a fold or a thin
-    /// part (an ear, a leg, a teapot's knob) and would show their back; costs a search of
-    /// the input for every changed face (several times slower), and on such models stops
-    /// short of low targets rather than break the rule.
+    /// part (an ear, a leg, a teapot's knob) and would show their back. Costs a look at
+    /// the input near every changed face, through a grid that decides most of them by
+    /// the normals alone (1.5–2.3 times the plain run's time on the shared models: see
+    /// BENCHMARKS.md), and on such models stops short of low targets rather than break
+    /// the rule.
     pub strict_orientation: bool,
 }
 
