@@ -16,7 +16,7 @@
 //! takes 1.5–2.3 times a plain one (crates/simplify/BENCHMARKS.md). The BVH remains for
 //! the queries the grid does not cover cheaply.
 
-use meshwalk_geom::{DVec3, Vec3};
+use meshwalk_geom::{triangle_intersects_aabb, Aabb, DVec3, Triangle, Vec3};
 
 use crate::bvh::{point_triangle_distance_squared, Bvh, Near};
 use crate::weld::Topology;
@@ -41,9 +41,13 @@ const CELL_EDGES: f64 = 2.0;
 /// for cells that are nearly all empty. Beyond it the cells grow.
 const MAX_CELLS_PER_TRIANGLE: f64 = 2.0;
 
-/// (Face, cell) entries per input triangle at most: more means faces far larger than
-/// the cells (a ground plane under fine detail), and the BVH answers every query.
+/// Cells that the faces' boxes span, per input triangle on average, at most: more means
+/// faces far larger than the cells (a ground plane under fine detail), and the cells
+/// double until it holds.
 const MAX_ENTRIES_PER_TRIANGLE: usize = 16;
+
+/// A face whose box spans more cells than this is listed only in those it meets.
+const EXACT_REGISTRATION_CELLS: usize = 8;
 
 /// A query whose box meets more cells than this goes to the BVH. Most meet one to
 /// eight; the few whose centroid lies far from its own input face (a face stretched
@@ -173,8 +177,11 @@ impl InputFaces {
             return Some(true);
         }
         Some(grid.near(centre, reach)?.any(grid.dims, |cell| {
-            (grid.faces_in(cell).iter())
-                .any(|&f| self.agree(normal, f as usize) && distance2(f) <= reach)
+            (grid.faces_in(cell).iter()).any(|&f| {
+                self.agree(normal, f as usize)
+                    && self.plane_within(centre, f, reach)
+                    && distance2(f) <= reach
+            })
         }))
     }
 }
@@ -207,74 +214,97 @@ impl Block {
 }
 
 impl Grid {
-    /// The grid over `corners` with unit `normals`, or `None` when the faces are too
-    /// uneven in size for one (see [`MAX_ENTRIES_PER_TRIANGLE`]).
+    /// The grid over `corners` with unit `normals`, or `None` when no face has an area.
     fn new(corners: &[[DVec3; 3]], normals: &[DVec3]) -> Option<Grid> {
         let (mut min, mut max) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        let mut doubled_area = 0.0;
+        let mut doubled_areas = Vec::with_capacity(corners.len());
         for (&[a, b, c], n) in corners.iter().zip(normals) {
             min = min.min(a).min(b).min(c);
             max = max.max(a).max(b).max(c);
-            doubled_area += n.dot((b - a).cross(c - a));
+            let doubled_area = n.dot((b - a).cross(c - a));
+            if doubled_area > 0.0 {
+                doubled_areas.push(doubled_area);
+            }
         }
         let triangles = corners.len();
         let extent = max - min;
-        // The edge of an equilateral triangle of the mean area: √(2A · 2/√3).
-        let edge = (doubled_area / triangles as f64 * 2.0 / 3f64.sqrt()).sqrt();
-        let mut cell = CELL_EDGES * edge;
-        let cell_budget = MAX_CELLS_PER_TRIANGLE * triangles as f64 + 64.0;
-        let cells_of = |cell: f64| (extent / cell).floor() + DVec3::ONE;
-        let volume = |n: DVec3| n.x * n.y * n.z;
+        // The edge of an equilateral triangle of the median area, √(2A · 2/√3): a few
+        // huge faces (a wall, a floor) would make the mean's cells hold everything else.
+        if doubled_areas.is_empty() {
+            return None;
+        }
+        let middle = doubled_areas.len() / 2;
+        let (_, &mut median, _) = doubled_areas.select_nth_unstable_by(middle, f64::total_cmp);
+        let mut cell = CELL_EDGES * (median * 2.0 / 3f64.sqrt()).sqrt();
         if !(cell > 0.0 && extent.is_finite()) {
             return None;
         }
-        while volume(cells_of(cell)) > cell_budget {
-            cell *= 1.25;
+        let cell_budget = MAX_CELLS_PER_TRIANGLE * triangles as f64 + 64.0;
+        let cells_of = |cell: f64| (extent / cell).floor() + DVec3::ONE;
+        let volume = |n: DVec3| n.x * n.y * n.z;
+        loop {
+            while volume(cells_of(cell)) > cell_budget {
+                cell *= 1.25;
+            }
+            let n = cells_of(cell);
+            let mut grid = Grid {
+                min,
+                inverse_cell: 1.0 / cell,
+                dims: [n.x as usize, n.y as usize, n.z as usize],
+                last: (n - DVec3::ONE).to_array(),
+                offset: Vec::new(),
+                faces: Vec::new(),
+                cone: Vec::new(),
+            };
+            let blocks: Vec<Block> = (corners.iter())
+                .map(|&[a, b, c]| grid.block(a.min(b).min(c), a.max(b).max(c)))
+                .collect();
+            let entries: usize = blocks.iter().map(|b| b.cells()).sum();
+            if entries <= MAX_ENTRIES_PER_TRIANGLE * triangles {
+                grid.fill(corners, &blocks, normals);
+                return Some(grid);
+            }
+            // Faces much larger than the cells: larger cells.
+            cell *= 2.0;
         }
-        let n = cells_of(cell);
-        let mut grid = Grid {
-            min,
-            inverse_cell: 1.0 / cell,
-            dims: [n.x as usize, n.y as usize, n.z as usize],
-            last: (n - DVec3::ONE).to_array(),
-            offset: Vec::new(),
-            faces: Vec::new(),
-            cone: Vec::new(),
-        };
-        let cell_count = grid.dims.iter().product::<usize>();
-        let blocks: Vec<Block> = (corners.iter())
-            .map(|&[a, b, c]| grid.block(a.min(b).min(c), a.max(b).max(c)))
-            .collect();
-        let entries: usize = blocks.iter().map(|b| b.cells()).sum();
-        if entries > MAX_ENTRIES_PER_TRIANGLE * triangles {
-            return None;
-        }
-        // Counting sort of (cell, face) by cell: offset[i + 1] counts, then starts.
-        let mut offset = vec![0u32; cell_count + 1];
-        for block in &blocks {
-            block.any(grid.dims, |i| {
-                offset[i + 1] += 1;
+    }
+
+    /// Lists each face in the cells of its block, and works out the cells' cones.
+    fn fill(&mut self, corners: &[[DVec3; 3]], blocks: &[Block], normals: &[DVec3]) {
+        let cell_count = self.dims.iter().product::<usize>();
+        // A face goes to the cells its box meets, or where that box spans many (a long
+        // slanted sliver), to those it meets itself: its normal in the others' cones
+        // would stop them from deciding anything.
+        let mut entries: Vec<(u32, u32)> = Vec::with_capacity(2 * blocks.len());
+        for (f, (&[a, b, c], block)) in corners.iter().zip(blocks).enumerate() {
+            let triangle = (block.cells() > EXACT_REGISTRATION_CELLS)
+                .then(|| Triangle::new(a.as_vec3(), b.as_vec3(), c.as_vec3()));
+            block.any(self.dims, |i| {
+                if triangle.as_ref().is_none_or(|t| self.meets(t, i)) {
+                    entries.push((i as u32, f as u32));
+                }
                 false
             });
+        }
+        // Counting sort by cell: offset[i + 1] counts, then starts.
+        let mut offset = vec![0u32; cell_count + 1];
+        for &(i, _) in &entries {
+            offset[i as usize + 1] += 1;
         }
         for i in 0..cell_count {
             offset[i + 1] += offset[i];
         }
         let mut fill = offset.clone();
-        let mut faces = vec![0u32; entries];
-        for (f, block) in blocks.iter().enumerate() {
-            block.any(grid.dims, |i| {
-                faces[fill[i] as usize] = f as u32;
-                fill[i] += 1;
-                false
-            });
+        let mut faces = vec![0u32; entries.len()];
+        for &(i, f) in &entries {
+            faces[fill[i as usize] as usize] = f;
+            fill[i as usize] += 1;
         }
-        grid.offset = offset;
-        grid.faces = faces;
-        grid.cone = (0..cell_count)
-            .map(|i| cone(grid.faces_in(i).iter().map(|&f| normals[f as usize])))
+        self.offset = offset;
+        self.faces = faces;
+        self.cone = (0..cell_count)
+            .map(|i| cone(self.faces_in(i).iter().map(|&f| normals[f as usize])))
             .collect();
-        Some(grid)
     }
 
     /// The cells that the box from `low` to `high` meets (clamped to the grid: every
@@ -301,6 +331,21 @@ impl Grid {
         let radius = distance2.sqrt() * (1.0 + 1e-9) + 1e-12;
         let block = self.block(centre - radius, centre + radius);
         (block.cells() <= MAX_QUERY_CELLS).then_some(block)
+    }
+
+    /// Whether `triangle` meets cell i, widened by a thousandth of a cell so that the
+    /// test's f32 rounding cannot lose a face that touches it.
+    fn meets(&self, triangle: &Triangle, i: usize) -> bool {
+        let [nx, ny, _] = self.dims;
+        let at = DVec3::new(
+            (i % nx) as f64,
+            (i / nx % ny) as f64,
+            (i / (nx * ny)) as f64,
+        );
+        let size = 1.0 / self.inverse_cell;
+        let low = self.min + (at - 1e-3) * size;
+        let high = low + 1.002 * size;
+        triangle_intersects_aabb(triangle, &Aabb::new(low.as_vec3(), high.as_vec3()))
     }
 
     fn faces_in(&self, cell: usize) -> &[u32] {
@@ -429,8 +474,55 @@ mod tests {
         );
     }
 
-    /// A huge quad under a fine slab: the cells grow to keep their count and the entries
-    /// bounded, and still answer as the search does.
+    /// A thin twisted tube of long slivers, as CAD exporters tessellate a cylinder, over
+    /// a finely meshed slab: each sliver's box spans many cells, so each is listed only
+    /// in the cells it meets — and the answers still match.
+    #[test]
+    fn long_slivers_are_listed_where_they_lie() {
+        let mut mesh = slab(24, 0.02);
+        let base = mesh.positions.len() as u32;
+        let segments = 64u32;
+        let ring =
+            |angle: f32, z: f32| Vec3::new(0.5 + 0.05 * angle.cos(), 0.5 + 0.05 * angle.sin(), z);
+        for k in 0..segments {
+            let angle = std::f32::consts::TAU * k as f32 / segments as f32;
+            let twisted = angle + std::f32::consts::FRAC_PI_2;
+            mesh.positions
+                .extend([ring(angle, 0.1), ring(twisted, 1.0)]);
+        }
+        for k in 0..segments {
+            let (a, b) = (base + 2 * k, base + 2 * ((k + 1) % segments));
+            mesh.indices.extend([a, b, b + 1, a, b + 1, a + 1]);
+        }
+        let faces = InputFaces::new(&Topology::new(&mesh));
+        let grid = faces.grid.as_ref().expect("a grid");
+        let spans = |f: usize| {
+            let [a, b, c] = faces.corners[f];
+            grid.block(a.min(b).min(c), a.max(b).max(c)).cells()
+        };
+        let slivers = faces.corners.len() - 2 * segments as usize..faces.corners.len();
+        let boxed: usize = slivers.clone().map(spans).sum();
+        let listed = (grid.faces.iter())
+            .filter(|&&f| slivers.contains(&(f as usize)))
+            .count();
+        assert!(
+            boxed > EXACT_REGISTRATION_CELLS * slivers.len(),
+            "the slivers' boxes span {boxed} cells"
+        );
+        // About half the cells their boxes span (measured: 1592 of 3102).
+        assert!(
+            3 * listed < 2 * boxed,
+            "slivers listed {listed} times, boxes span {boxed} cells"
+        );
+        let [refused, accepted] = compare_with_search(&mesh, 10_000);
+        assert!(
+            refused > 0 && accepted > 0,
+            "{refused} refused, {accepted} accepted"
+        );
+    }
+
+    /// A huge quad under a fine slab: the cells grow to keep their count and their
+    /// entries bounded, and still answer as the search does.
     #[test]
     fn a_sparse_scene_gets_coarser_cells_not_more_of_them() {
         let mut mesh = slab(40, 0.5);
