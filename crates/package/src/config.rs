@@ -25,6 +25,7 @@
 //! inner_feature_weight = 1.0
 //! crease_angle_deg = 40.0
 //! uv_weight = 0.0               # e.g. 0.1 to keep textures steadier
+//! strict_orientation = false    # true: no face shows its back (1.5–2.3 times the time)
 //!
 //! [objects."Library"]           # keyed by the source's object name
 //! name = "University Library"
@@ -119,6 +120,8 @@ pub struct SimplifyConfig {
     pub crease_angle_deg: Option<f32>,
     /// Weight of the texture slide in a collapse's cost.
     pub uv_weight: Option<f32>,
+    /// Whether every changed face must face the way the nearest original face does.
+    pub strict_orientation: Option<bool>,
 }
 
 /// A placement as `scene.toml` spells it.
@@ -146,6 +149,7 @@ impl SimplifyConfig {
                 .unwrap_or(defaults.inner_feature_weight),
             crease_angle_deg: self.crease_angle_deg.unwrap_or(defaults.crease_angle_deg),
             uv_weight: self.uv_weight.unwrap_or(defaults.uv_weight),
+            strict_orientation: (self.strict_orientation).unwrap_or(defaults.strict_orientation),
             ..defaults
         }
     }
@@ -310,12 +314,15 @@ mod tests {
 
     #[test]
     fn simplify_settings_reach_the_options_and_bad_ones_are_refused() {
-        let config =
-            SceneConfig::parse("[simplify]\nplacement = \"optimal\"\nuv_weight = 0.1", "s")
-                .unwrap();
+        let config = SceneConfig::parse(
+            "[simplify]\nplacement = \"optimal\"\nuv_weight = 0.1\nstrict_orientation = true",
+            "s",
+        )
+        .unwrap();
         let options = config.simplify.unwrap().options();
         assert_eq!(options.placement, Placement::Optimal);
         assert_eq!(options.uv_weight, 0.1);
+        assert!(options.strict_orientation);
         assert_eq!(
             options.feature_weight,
             SimplifyOptions::default().feature_weight
