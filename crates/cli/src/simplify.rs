@@ -5,11 +5,12 @@ use std::time::{Duration, Instant};
 use anyhow::bail;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use meshwalk_mesh::Scene;
+use meshwalk_mesh::{Object, Scene};
 use meshwalk_simplify::{
     error_profile, simplify_with_progress, Placement, Refusals, SimplifyError, SimplifyOptions,
     Target, DEFAULT_CREASE_ANGLE_DEG, DEFAULT_FEATURE_WEIGHT, DEFAULT_INNER_FEATURE_WEIGHT,
 };
+use rayon::prelude::*;
 
 use crate::load_args::LoadArgs;
 
@@ -215,7 +216,9 @@ fn base_options(args: &SimplifyArgs, target: Target) -> SimplifyOptions {
     }
 }
 
-/// Simplifies every object to its part of `budget`.
+/// Simplifies every object to its part of `budget`, the objects side by side (each
+/// result depends on its object alone, so the output does not depend on the order they
+/// finish in).
 fn simplify_scene(scene: &Scene, budget: &Budget, args: &SimplifyArgs) -> anyhow::Result<Scene> {
     let started = Instant::now();
     let mut worst_error = 0.0f32;
@@ -224,29 +227,27 @@ fn simplify_scene(scene: &Scene, budget: &Budget, args: &SimplifyArgs) -> anyhow
     let mut refused = Refusals::default();
     let scene_diagonal = scene.aabb().diagonal();
     let bar = progress_bar(scene.triangle_count(), "simplify");
+    let simplified: Vec<_> = (scene.objects.par_iter().enumerate())
+        .map(|(i, object)| {
+            let options = base_options(args, object_target(budget, i, object, scene_diagonal));
+            bar.set_message(object.name.clone());
+            let triangles = object.mesh.triangle_count() as u64;
+            // Within an object the simplifier reports its passes, so one huge scan moves
+            // the bar too; the objects running beside it add their own parts.
+            let mut shown = 0;
+            let mut progress = |fraction: f32| {
+                let done = ((f64::from(fraction) * triangles as f64) as u64).min(triangles);
+                bar.inc(done.saturating_sub(shown));
+                shown = shown.max(done);
+            };
+            let result = simplify_with_progress(&object.mesh, &options, &mut progress);
+            bar.inc(triangles - shown);
+            result.map_err(|e| simplify_error(e, &object.name))
+        })
+        .collect();
     let mut result = scene.clone();
-    for (i, object) in result.objects.iter_mut().enumerate() {
-        let object_target = match *budget {
-            Budget::Shares(ref shares) => Target::Triangles(shares[i]),
-            Budget::Each(Target::MaxError(e)) => {
-                let diagonal = object.mesh.aabb().diagonal();
-                Target::MaxError(if diagonal > 0.0 {
-                    e * scene_diagonal / diagonal
-                } else {
-                    e
-                })
-            }
-            Budget::Each(target) => target,
-        };
-        let options = base_options(args, object_target);
-        bar.set_message(object.name.clone());
-        let (before, triangles) = (bar.position(), object.mesh.triangle_count() as u64);
-        // Within an object the simplifier reports its passes, so one huge scan moves too.
-        let mut progress = |fraction: f32| {
-            bar.set_position(before + (f64::from(fraction) * triangles as f64) as u64);
-        };
-        let simplified = simplify_with_progress(&object.mesh, &options, &mut progress)
-            .map_err(|e| simplify_error(e, &object.name))?;
+    for (object, simplified) in result.objects.iter_mut().zip(simplified) {
+        let simplified = simplified?;
         if scene_diagonal > 0.0 {
             let object_diagonal = object.mesh.aabb().diagonal();
             worst_error = worst_error.max(simplified.error * object_diagonal / scene_diagonal);
@@ -259,7 +260,6 @@ fn simplify_scene(scene: &Scene, budget: &Budget, args: &SimplifyArgs) -> anyhow
             refused.faces += r.faces;
         }
         object.mesh = simplified.mesh;
-        bar.set_position(before + triangles);
     }
     bar.finish_and_clear();
     eprintln!(
@@ -278,6 +278,23 @@ fn simplify_scene(scene: &Scene, budget: &Budget, args: &SimplifyArgs) -> anyhow
         );
     }
     Ok(result)
+}
+
+/// Object i's target within `budget`; a maximum error is of the scene's diagonal
+/// (`scene_diagonal`), so it is rescaled to the object's own.
+fn object_target(budget: &Budget, i: usize, object: &Object, scene_diagonal: f32) -> Target {
+    match *budget {
+        Budget::Shares(ref shares) => Target::Triangles(shares[i]),
+        Budget::Each(Target::MaxError(e)) => {
+            let diagonal = object.mesh.aabb().diagonal();
+            Target::MaxError(if diagonal > 0.0 {
+                e * scene_diagonal / diagonal
+            } else {
+                e
+            })
+        }
+        Budget::Each(target) => target,
+    }
 }
 
 /// What refused the collapses left to objects that stopped short, in words, with a hint
@@ -335,18 +352,23 @@ impl Plan {
         let bar = progress_bar(scene.triangle_count(), "plan");
         let scene_diagonal = scene.aabb().diagonal();
         let as_far_as_it_goes = base_options(args, Target::Triangles(0));
+        let profiles: Vec<_> = (scene.objects.par_iter())
+            .map(|object| {
+                bar.set_message(object.name.clone());
+                let profile = error_profile(&object.mesh, &as_far_as_it_goes)
+                    .map_err(|e| simplify_error(e, &object.name));
+                bar.inc(object.mesh.triangle_count() as u64);
+                profile
+            })
+            .collect();
         let mut steps = Vec::new();
-        for (i, object) in scene.objects.iter().enumerate() {
+        for (i, (object, profile)) in scene.objects.iter().zip(profiles).enumerate() {
             let scale = if scene_diagonal > 0.0 {
                 object.mesh.aabb().diagonal() / scene_diagonal
             } else {
                 1.0
             };
-            bar.set_message(object.name.clone());
-            let profile = error_profile(&object.mesh, &as_far_as_it_goes)
-                .map_err(|e| simplify_error(e, &object.name))?;
-            bar.inc(object.mesh.triangle_count() as u64);
-            for (triangles, error) in profile {
+            for (triangles, error) in profile? {
                 steps.push((error * scale, i, triangles));
             }
         }

@@ -389,6 +389,24 @@ fn simplify_shares_a_triangle_budget_among_objects_by_error() {
     );
 }
 
+/// A scene's objects are simplified side by side, in whatever order the threads take
+/// them; the output must not depend on it: two runs on the house (83 objects) write the
+/// same bytes.
+#[test]
+fn simplify_writes_the_same_bytes_however_the_objects_are_scheduled() {
+    let Some(house) = shared("scenes/fzk_haus/fzk_haus.obj") else {
+        return;
+    };
+    let dir = TempDir::new("same");
+    let outputs = ["first.glb", "second.glb"].map(|name| {
+        let path = dir.join(name);
+        let output = meshwalk(&["simplify", &house, &path, "--ratio", "0.3", "--per-object"]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        std::fs::read(&path).unwrap()
+    });
+    assert!(outputs[0] == outputs[1], "two runs wrote different bytes");
+}
+
 /// `--lods` on a scene shares each level's triangles by error too: the house's first
 /// two levels (a half and a quarter) come within 1 % of their budgets at under a tenth
 /// of the Hausdorff error that `--ratio --per-object` reaches (0.01 % against 6.9 % at a
