@@ -5,16 +5,17 @@
 //!
 //! Finding the nearest input face exactly (a BVH walk) costs about 4,300 instructions a
 //! face on the bunny, which made a strict run 3 to 6 times as long as a plain one on the
-//! shared models. But the answer seldom needs the nearest face. The new face's own input triangle bounds the
-//! distance to it; if every input face within that distance agrees with the new face,
-//! so does the nearest. A uniform grid keeps, for each cell, the input faces whose
-//! bounding box meets it and a cone around their normals, so that test is a dot product
-//! per cell. Distances are measured only where a cell holds faces that face apart — a
-//! thin part, a sharp crease — and then only to the faces that can decide. The answer
-//! is the same as the exact search's in every case (a test compares the two; the shared
-//! models' strict outputs were byte-identical before and after), and a strict run now
-//! takes 1.5–2.3 times a plain one (crates/simplify/BENCHMARKS.md). The BVH remains for
-//! the queries the grid does not cover cheaply.
+//! shared models. But the answer seldom needs the nearest face. The new face's own input
+//! triangle bounds the distance to it; if every input face within that distance agrees
+//! with the new face, so does the nearest. A uniform grid keeps, for each cell, the input
+//! faces that meet it (by their bounding box; a long sliver exactly) and a cone around
+//! their normals, so that test is a dot product per cell. Distances are measured only
+//! where a cell holds faces that face apart — a thin part, a sharp crease — and then only
+//! to the faces that can decide. The answer is the same as the exact search's in every
+//! case (a test compares the two; the shared models' strict outputs were byte-identical
+//! before and after), and a strict run now takes 1.5–2.3 times a plain one
+//! (crates/simplify/BENCHMARKS.md). The BVH remains for the queries the grid does not
+//! cover cheaply.
 
 use meshwalk_geom::{triangle_intersects_aabb, Aabb, DVec3, Triangle, Vec3};
 
