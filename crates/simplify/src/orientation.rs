@@ -189,17 +189,19 @@ impl InputFaces {
 
 /// A box of grid cells: the cell ranges along x, y and z, inclusive.
 #[derive(Clone, Copy)]
-struct Block([(usize, usize); 3]);
+struct Block([(u32, u32); 3]);
 
 impl Block {
     fn cells(self) -> usize {
-        self.0.iter().map(|&(low, high)| high - low + 1).product()
+        (self.0.iter())
+            .map(|&(low, high)| (high - low + 1) as usize)
+            .product()
     }
 
     /// Whether `f` holds for some cell of the block (of a grid `dims` cells a side),
     /// stopping at the first.
     fn any(self, dims: [usize; 3], mut f: impl FnMut(usize) -> bool) -> bool {
-        let [(x0, x1), (y0, y1), (z0, z1)] = self.0;
+        let [(x0, x1), (y0, y1), (z0, z1)] = self.0.map(|(l, h)| (l as usize, h as usize));
         for k in z0..=z1 {
             for j in y0..=y1 {
                 let row = (k * dims[1] + j) * dims[0];
@@ -275,32 +277,36 @@ impl Grid {
         let cell_count = self.dims.iter().product::<usize>();
         // A face goes to the cells its box meets, or where that box spans many (a long
         // slanted sliver), to those it meets itself: its normal in the others' cones
-        // would stop them from deciding anything.
-        let mut entries: Vec<(u32, u32)> = Vec::with_capacity(2 * blocks.len());
-        for (f, (&[a, b, c], block)) in corners.iter().zip(blocks).enumerate() {
-            let triangle = (block.cells() > EXACT_REGISTRATION_CELLS)
-                .then(|| Triangle::new(a.as_vec3(), b.as_vec3(), c.as_vec3()));
-            block.any(self.dims, |i| {
-                if triangle.as_ref().is_none_or(|t| self.meets(t, i)) {
-                    entries.push((i as u32, f as u32));
-                }
-                false
-            });
-        }
-        // Counting sort by cell: offset[i + 1] counts, then starts.
+        // would stop them from deciding anything. Two passes, counting then filling
+        // (offset[i + 1] counts, then starts), so that no (cell, face) list is held.
         let mut offset = vec![0u32; cell_count + 1];
-        for &(i, _) in &entries {
-            offset[i as usize + 1] += 1;
+        let mut faces = Vec::new();
+        for pass in 0..2 {
+            for (f, (&[a, b, c], block)) in corners.iter().zip(blocks).enumerate() {
+                let triangle = (block.cells() > EXACT_REGISTRATION_CELLS)
+                    .then(|| Triangle::new(a.as_vec3(), b.as_vec3(), c.as_vec3()));
+                block.any(self.dims, |i| {
+                    if triangle.as_ref().is_none_or(|t| self.meets(t, i)) {
+                        if pass == 0 {
+                            offset[i + 1] += 1;
+                        } else {
+                            faces[offset[i] as usize] = f as u32;
+                            offset[i] += 1;
+                        }
+                    }
+                    false
+                });
+            }
+            if pass == 0 {
+                for i in 0..cell_count {
+                    offset[i + 1] += offset[i];
+                }
+                faces = vec![0u32; offset[cell_count] as usize];
+            }
         }
-        for i in 0..cell_count {
-            offset[i + 1] += offset[i];
-        }
-        let mut fill = offset.clone();
-        let mut faces = vec![0u32; entries.len()];
-        for &(i, f) in &entries {
-            faces[fill[i as usize] as usize] = f;
-            fill[i as usize] += 1;
-        }
+        // The fill advanced each start to the next cell's: shift them back.
+        offset.copy_within(0..cell_count, 1);
+        offset[0] = 0;
         self.offset = offset;
         self.faces = faces;
         self.cone = (0..cell_count)
@@ -315,7 +321,7 @@ impl Grid {
         let index = |x: f64, axis: usize| {
             let i = (x - self.min[axis]) * self.inverse_cell;
             // In range first: a float-to-usize conversion that saturates costs more.
-            i.max(0.0).min(self.last[axis]) as u32 as usize
+            i.max(0.0).min(self.last[axis]) as u32
         };
         Block([
             (index(low.x, 0), index(high.x, 0)),
