@@ -147,12 +147,11 @@ impl InputFaces {
         if !self.agree(normal, source) {
             return None;
         }
-        let [a, b, c] = self.corners[source];
-        let bound2 = point_triangle_distance_squared(centre, a, b, c);
         let distance2 = |f: u32| {
             let [a, b, c] = self.corners[f as usize];
             point_triangle_distance_squared(centre, a, b, c)
         };
+        let bound2 = distance2(source as u32);
         let normal32 = normal.as_vec3();
         let mut nearest_away = f64::INFINITY;
         grid.near(centre, bound2)?.any(grid.dims, |cell| {
