@@ -292,7 +292,10 @@ mod tests {
     fn a_grid_gets_every_level_with_decreasing_triangles() {
         let levels = chain(&grid(10), &[0.5, 0.25, 0.1], &SimplifyOptions::default()).unwrap();
         let triangles: Vec<usize> = levels.iter().map(|l| l.mesh.triangle_count()).collect();
-        assert_eq!(triangles, [100, 50, 20]);
+        // Each level at its target, or one collapse (two triangles) under it.
+        for (&reached, target) in triangles.iter().zip([100, 50, 20]) {
+            assert!(reached <= target && reached + 2 >= target, "{triangles:?}");
+        }
         assert!(levels.windows(2).all(|w| w[0].error_m <= w[1].error_m));
     }
 

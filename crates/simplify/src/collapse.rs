@@ -44,6 +44,7 @@ use meshwalk_geom::{closest_point_on_triangle, DVec3, Vec2, Vec3};
 use crate::classify::{border_flags, classify, face_normal, BORDER, FEATURE, LOCKED};
 use crate::orientation::InputFaces;
 use crate::quadric::{uv_gradients, Quadric, UvQuadric, LANES};
+use crate::reseat::{Regions, Surface};
 use crate::weld::{FanEntry, Fans, Topology, NONE};
 use crate::{Refusals, Stop};
 
@@ -124,6 +125,10 @@ pub(crate) struct Settings {
     pub(crate) strict_orientation: bool,
     /// Whether to log every collapse (for a progressive mesh or an error profile).
     pub(crate) record: bool,
+    /// Whether each region's kept vertex is re-chosen once the run is over
+    /// (`crate::reseat`): half-edge collapses only, and not in a recorded run, whose
+    /// stream must rebuild it exactly.
+    pub(crate) reseat: bool,
     /// Whether every state the run passes through must be about as good a simplification
     /// as a run to it would make (see [`STEADY_PASS_RANK`]), not only its result. A pass
     /// aims at its share of the goal, and towards a far target the first passes' goal
@@ -274,6 +279,9 @@ pub(crate) struct Engine {
     /// Each vertex's accumulated drift: over the chains of collapses merged into it, the
     /// largest sum of their squared costs (see [`Engine::with_drift`]).
     drift2: Vec<f32>,
+    /// The regions the collapses merged, for re-choosing their kept vertices at the end
+    /// (`crate::reseat`): half-edge collapses whose run is not recorded.
+    regions: Option<Regions>,
 }
 
 impl Engine {
@@ -328,6 +336,7 @@ impl Engine {
             quadric[b].add(&q);
         }
         let origin: Vec<Vec3> = topo.position.iter().map(|p| p.as_vec3()).collect();
+        let regions = settings.reseat.then(|| Regions::new(&topo));
         Engine {
             fans,
             quadric,
@@ -377,6 +386,7 @@ impl Engine {
             record: settings.record,
             log: Vec::new(),
             drift2: vec![0.0; n],
+            regions,
             topo,
         }
     }
@@ -1151,6 +1161,9 @@ impl Engine {
         if self.closes_hole != NONE {
             self.unbordered.extend([u, self.closes_hole]);
         }
+        if let Some(regions) = &mut self.regions {
+            regions.merge(w, u, &self.map);
+        }
         self.collapsed.push(w);
         self.locked[w as usize] = true;
         self.locked[u as usize] = true;
@@ -1394,6 +1407,26 @@ impl Engine {
         self.locked.fill(false);
     }
 
+    /// Re-chooses the kept vertex of the regions farthest from their surface (see
+    /// `crate::reseat`), before [`Engine::compact`]: working triangle t is still input
+    /// face t.
+    fn reseat(&mut self) {
+        let Some(regions) = self.regions.take() else {
+            return;
+        };
+        self.fans
+            .rebuild(&self.topo.corner_vertex, self.topo.position.len());
+        regions.reseat(Surface {
+            topo: &mut self.topo,
+            fans: &self.fans,
+            origin: &self.origin,
+            flags: &self.flags,
+            source_normal: &self.source_normal,
+            min_height2: self.min_height2,
+            input_faces: self.input_faces.as_mut(),
+        });
+    }
+
     /// Drops the dead triangles, keeping the rest in order.
     fn compact(&mut self) {
         let Engine {
@@ -1564,6 +1597,7 @@ impl Engine {
                 };
             }
         };
+        self.reseat();
         self.compact();
         Outcome {
             refused: if stop == Stop::NoValidCollapse {
@@ -1642,7 +1676,7 @@ fn height2(normal: Vec3, offset: Vec3) -> f32 {
 /// face could turn by nearly its limit at every step and end up facing backwards (the
 /// shared models had such faces after five collapses).
 #[inline]
-fn turns_away(source: Vec3, normal: Vec3) -> bool {
+pub(crate) fn turns_away(source: Vec3, normal: Vec3) -> bool {
     normal.dot(source) < 0.0
 }
 
@@ -1698,7 +1732,7 @@ fn inradius2(a: Vec3, b: Vec3, c: Vec3) -> f32 {
 /// higher over its longest edge than √`min_height2`. A face that was already degenerate
 /// has no orientation to keep; it only must not stay degenerate.
 #[inline(always)]
-fn moved_face(pw: Vec3, p: Vec3, pa: Vec3, pb: Vec3, min_height2: f32) -> Option<Vec3> {
+pub(crate) fn moved_face(pw: Vec3, p: Vec3, pa: Vec3, pb: Vec3, min_height2: f32) -> Option<Vec3> {
     let (ea, eb) = (pa - p, pb - p);
     let after = ea.cross(eb);
     let l1 = after.length_squared();

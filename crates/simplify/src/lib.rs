@@ -37,7 +37,9 @@
 //!
 //! Modules, one algorithm each: `weld` (position-welded working topology, flat fans),
 //! `quadric` (plane quadrics, eq. 1–5), `classify` (feature edges and vertex kinds),
-//! `collapse` (passes of sorted proposals, safety tests, the collapse itself), `bvh`
+//! `collapse` (passes of sorted proposals, safety tests, the collapse itself),
+//! `reseat` (after a run, each region's kept vertex re-chosen among the input vertices
+//! it merged), `orientation` (the strict test against the input's nearest face), `bvh`
 //! (closest point on triangles) and `compare` (surface distance).
 
 mod bvh;
@@ -46,6 +48,7 @@ mod collapse;
 mod compare;
 mod orientation;
 mod quadric;
+mod reseat;
 mod weld;
 
 pub use compare::{compare, CompareOptions, Comparison, OneSided};
@@ -376,6 +379,7 @@ fn run(
         uv_weight: options.uv_weight,
         strict_orientation: options.strict_orientation,
         record: kind == Run::Steps,
+        reseat: kind == Run::Result && options.placement == Placement::Endpoint,
         steady_passes: kind == Run::Steps,
     };
     let mut outcome =

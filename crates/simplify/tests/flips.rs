@@ -32,11 +32,11 @@ const RATIOS: [f32; 3] = [0.5, 0.25, 0.1];
 const NEAREST_FACE_AWAY: [(&str, Placement, [usize; 3]); 10] = [
     ("beetle", Placement::Endpoint, [3, 4, 2]),
     ("beetle", Placement::Optimal, [4, 2, 4]),
-    ("cow", Placement::Endpoint, [9, 8, 10]),
+    ("cow", Placement::Endpoint, [9, 8, 8]),
     ("cow", Placement::Optimal, [3, 1, 12]),
     ("teapot", Placement::Endpoint, [0, 1, 1]),
     ("teapot", Placement::Optimal, [0, 0, 7]),
-    ("suzanne", Placement::Endpoint, [4, 9, 6]),
+    ("suzanne", Placement::Endpoint, [4, 9, 2]),
     ("suzanne", Placement::Optimal, [8, 10, 4]),
     ("tree", Placement::Endpoint, [11, 15, 14]),
     ("tree", Placement::Optimal, [11, 15, 14]),

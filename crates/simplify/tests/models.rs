@@ -416,3 +416,121 @@ fn an_error_profile_tells_the_error_of_a_run_to_each_count() {
         }
     }
 }
+
+/// The quality criterion: at 25 % and 10 %, meshwalk's symmetric Hausdorff error
+/// (endpoint placement, every default) is no larger than meshoptimizer's on each
+/// benchmark model, both measured by `compare` with the same seeded samples. Beetle at
+/// 25 % met it only once the kept vertex of each region was re-chosen after the run
+/// (0.891 → 0.823 % of the diagonal against meshoptimizer's 0.838 %).
+#[test]
+fn the_benchmark_models_come_within_meshoptimizer_s_error() {
+    for name in ["stanford-bunny", "fandisk", "rocker-arm", "spot", "beetle"] {
+        let Some(mesh) = load(name) else { continue };
+        let positions: Vec<[f32; 3]> = mesh.positions.iter().map(|p| p.to_array()).collect();
+        for ratio in [0.25, 0.1] {
+            let options = SimplifyOptions {
+                target: Target::Ratio(ratio),
+                ..SimplifyOptions::default()
+            };
+            let ours = simplify(&mesh, &options).unwrap();
+            let target = (f64::from(ratio) * mesh.triangle_count() as f64).round() as usize;
+            let theirs = IndexedMesh {
+                indices: meshopt::simplify_decoder(
+                    &mesh.indices,
+                    &positions,
+                    3 * target,
+                    f32::MAX,
+                    meshopt::SimplifyOptions::None,
+                    None,
+                ),
+                material_ranges: Vec::new(),
+                ..mesh.clone()
+            };
+            let sampling = CompareOptions::default();
+            let ours = compare(&mesh, &ours.mesh, &sampling).hausdorff;
+            let theirs = compare(&mesh, &theirs, &sampling).hausdorff;
+            eprintln!(
+                "{name:>15} {ratio:>4}: Hausdorff {:.4} % against meshoptimizer's {:.4} %",
+                100.0 * ours,
+                100.0 * theirs
+            );
+            assert!(
+                ours <= theirs,
+                "{name} at {ratio}: {:.4} % of the diagonal, meshoptimizer {:.4} %",
+                100.0 * ours,
+                100.0 * theirs
+            );
+        }
+    }
+}
+
+/// Every output triangle keeps the texture chart of its input triangle: its corners are
+/// attribute copies of that chart (a chart: the input triangles joined through shared
+/// input vertices). Collapses carry each copy along its own side of a seam, and a kept
+/// vertex re-chosen after the run takes, on each side, the chosen member's copy there.
+#[test]
+fn every_output_triangle_keeps_the_uv_chart_of_its_input_triangle() {
+    for name in MODELS {
+        let Some(mesh) = load(name) else { continue };
+        if mesh.uvs.is_none() || all_seams(name).is_some() {
+            continue;
+        }
+        let chart = charts(&mesh);
+        for ratio in [0.5, 0.25, 0.1] {
+            let options = SimplifyOptions {
+                target: Target::Ratio(ratio),
+                ..SimplifyOptions::default()
+            };
+            let result = simplify(&mesh, &options).unwrap();
+            let corners = result.mesh.indices.chunks_exact(3);
+            for (k, (t, &source)) in corners.zip(&result.source_triangle).enumerate() {
+                let own = chart[mesh.indices[3 * source as usize] as usize];
+                for &i in t {
+                    let copy = result.vertex_origin[i as usize] as usize;
+                    assert_eq!(
+                        chart[copy], own,
+                        "{name} at {ratio}: output triangle {k} (input {source}) takes input vertex {copy} from another chart"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// The chart of each input vertex: the smallest vertex joined to it through triangles or
+/// through being its duplicate (equal in every attribute: the simplifier merges those).
+fn charts(mesh: &IndexedMesh) -> Vec<u32> {
+    let mut parent: Vec<u32> = (0..mesh.positions.len() as u32).collect();
+    let mut first_equal: HashMap<Vec<u32>, u32> = HashMap::new();
+    let mut joined: Vec<[u32; 2]> = Vec::new();
+    for v in 0..mesh.positions.len() {
+        let mut key: Vec<u32> = mesh.positions[v].to_array().map(f32::to_bits).to_vec();
+        if let Some(normals) = &mesh.normals {
+            key.extend(normals[v].to_array().map(f32::to_bits));
+        }
+        if let Some(uvs) = &mesh.uvs {
+            key.extend(uvs[v].to_array().map(f32::to_bits));
+        }
+        let first = *first_equal.entry(key).or_insert(v as u32);
+        joined.push([first, v as u32]);
+    }
+    let triangle_edges = mesh
+        .indices
+        .chunks_exact(3)
+        .flat_map(|t| [[t[0], t[1]], [t[0], t[2]]]);
+    fn root(parent: &mut [u32], mut v: u32) -> u32 {
+        while parent[v as usize] != v {
+            parent[v as usize] = parent[parent[v as usize] as usize];
+            v = parent[v as usize];
+        }
+        v
+    }
+    for [a, b] in joined.into_iter().chain(triangle_edges) {
+        let (a, b) = (root(&mut parent, a), root(&mut parent, b));
+        let (low, high) = (a.min(b), a.max(b));
+        parent[high as usize] = low;
+    }
+    (0..parent.len() as u32)
+        .map(|v| root(&mut parent, v))
+        .collect()
+}

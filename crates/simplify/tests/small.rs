@@ -755,20 +755,27 @@ fn an_error_bound_keeps_a_spike_taller_than_the_bound() {
     let tip = 4 * 9 + 4;
     mesh.positions[tip].z = 10.0;
     let diagonal = (mesh.aabb().max - mesh.aabb().min).length();
-    let result = run(&mesh, Target::MaxError(5.0 / diagonal));
+    let kept = run(&mesh, Target::MaxError(5.0 / diagonal));
     assert!(
-        result.triangles < mesh.triangle_count() / 4,
+        kept.triangles < mesh.triangle_count() / 4,
         "{}",
-        result.triangles
+        kept.triangles
     );
     assert!(
-        origins(&result).contains(&(tip as u32)),
+        origins(&kept).contains(&(tip as u32)),
         "the tip went at error {}",
-        result.error
+        kept.error
     );
-    // With a bound above its height the spike may go, and does.
+    // With a bound above its height the spike may go, and the run goes on past it. (The
+    // tip may still be a corner of what is left: the kept vertex of its region is
+    // chosen for the result's distance from the input, not by the order of collapses.)
     let result = run(&mesh, Target::MaxError(11.0 / diagonal));
-    assert!(!origins(&result).contains(&(tip as u32)));
+    assert!(
+        result.triangles < kept.triangles,
+        "{} triangles within the larger bound, {} within the smaller",
+        result.triangles,
+        kept.triangles
+    );
 }
 
 /// A thin slab (a floor plate, a roof) pressed into a tetrahedron loses its far corners
