@@ -1410,7 +1410,7 @@ impl Engine {
     /// Re-chooses the kept vertex of the regions farthest from their surface (see
     /// `crate::reseat`), before [`Engine::compact`]: working triangle t is still input
     /// face t.
-    fn reseat(&mut self) {
+    fn reseat(&mut self, input_indices: &[u32]) {
         let Some(regions) = self.regions.take() else {
             return;
         };
@@ -1424,6 +1424,7 @@ impl Engine {
             source_normal: &self.source_normal,
             min_height2: self.min_height2,
             input_faces: self.input_faces.as_mut(),
+            input_indices,
         });
     }
 
@@ -1456,9 +1457,15 @@ impl Engine {
     }
 
     /// Collapses until the target is met, the error bound is hit or nothing may collapse.
+    /// `input_indices` are the indices of the mesh the topology was welded from.
     /// `progress` hears, after every pass, the fraction of the triangles to remove that
     /// are gone.
-    pub(crate) fn run(mut self, settings: &Settings, progress: &mut dyn FnMut(f32)) -> Outcome {
+    pub(crate) fn run(
+        mut self,
+        settings: &Settings,
+        input_indices: &[u32],
+        progress: &mut dyn FnMut(f32),
+    ) -> Outcome {
         let input_triangles = self.live_triangles;
         let to_remove = input_triangles
             .saturating_sub(settings.target_triangles)
@@ -1597,7 +1604,7 @@ impl Engine {
                 };
             }
         };
-        self.reseat();
+        self.reseat(input_indices);
         self.compact();
         Outcome {
             refused: if stop == Stop::NoValidCollapse {

@@ -382,8 +382,11 @@ fn run(
         reseat: kind == Run::Result && options.placement == Placement::Endpoint,
         steady_passes: kind == Run::Steps,
     };
-    let mut outcome =
-        collapse::Engine::new(topology, mesh.uvs.as_deref(), &settings).run(&settings, progress);
+    let mut outcome = collapse::Engine::new(topology, mesh.uvs.as_deref(), &settings).run(
+        &settings,
+        &mesh.indices,
+        progress,
+    );
 
     let topo = &outcome.topology;
     let (mut simplified, used) = assemble(

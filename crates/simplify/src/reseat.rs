@@ -94,9 +94,6 @@ pub(crate) struct Regions {
     /// Attribute copy → the copy it was mapped onto when its vertex collapsed ([`NONE`]
     /// if it was not).
     copy_went_to: Vec<u32>,
-    /// The input's corners, as the run started.
-    input_corner_vertex: Vec<u32>,
-    input_corner_attribute: Vec<u32>,
 }
 
 /// The run's final state that re-seating reads and changes.
@@ -113,6 +110,65 @@ pub(crate) struct Surface<'a> {
     pub(crate) source_normal: &'a [Vec3],
     pub(crate) min_height2: f32,
     pub(crate) input_faces: Option<&'a mut InputFaces>,
+    /// The input mesh's indices: with [`Topology::source_triangle`], the corners the
+    /// working triangles started with.
+    pub(crate) input_indices: &'a [u32],
+}
+
+impl Surface<'_> {
+    /// The input vertex at corner k of working triangle t as the run started.
+    fn input_vertex(&self, t: usize, k: usize) -> usize {
+        let source = self.topo.source_triangle[t] as usize;
+        self.input_indices[3 * source + k] as usize
+    }
+
+    /// The welded vertex at corner k of working triangle t as the run started.
+    fn input_corner(&self, t: usize, k: usize) -> u32 {
+        self.topo.welded_of_input[self.input_vertex(t, k)]
+    }
+
+    /// The attribute copy at corner k of working triangle t as the run started.
+    fn input_copy(&self, t: usize, k: usize) -> u32 {
+        self.topo.copy_of_input[self.input_vertex(t, k)]
+    }
+}
+
+/// The working triangles each welded vertex had as the run started (its input faces), as
+/// one flat array (CSR), for the vertices asked for only.
+#[derive(Default)]
+struct InputStars {
+    offset: Vec<u32>,
+    triangle: Vec<u32>,
+}
+
+impl InputStars {
+    fn new(surface: &Surface<'_>, wanted: &[bool]) -> InputStars {
+        let triangles = surface.topo.source_triangle.len();
+        let corners = || {
+            (0..triangles)
+                .flat_map(|t| (0..3).map(move |k| (t, surface.input_corner(t, k) as usize)))
+                .filter(|&(_, v)| wanted[v])
+        };
+        let mut offset = vec![0u32; wanted.len() + 1];
+        for (_, v) in corners() {
+            offset[v + 1] += 1;
+        }
+        let mut start = 0;
+        for slot in &mut offset[1..] {
+            (*slot, start) = (start, start + *slot);
+        }
+        let mut triangle = vec![0u32; start as usize];
+        for (t, v) in corners() {
+            let slot = &mut offset[v + 1];
+            triangle[*slot as usize] = t as u32;
+            *slot += 1;
+        }
+        InputStars { offset, triangle }
+    }
+
+    fn of(&self, v: u32) -> &[u32] {
+        &self.triangle[self.offset[v as usize] as usize..self.offset[v as usize + 1] as usize]
+    }
 }
 
 impl Regions {
@@ -121,8 +177,6 @@ impl Regions {
         Regions {
             merged_into: vec![NONE; topo.position.len()],
             copy_went_to: vec![NONE; copies],
-            input_corner_vertex: topo.corner_vertex.clone(),
-            input_corner_attribute: topo.corner_attribute.clone(),
         }
     }
 
@@ -136,20 +190,16 @@ impl Regions {
     }
 
     /// Re-chooses the kept vertex of the regions farthest from their surface.
-    pub(crate) fn reseat(self, mut surface: Surface<'_>) {
+    pub(crate) fn reseat(mut self, mut surface: Surface<'_>) {
         let vertex_count = surface.origin.len();
-        let members = Members::new(&self.merged_into, surface.fans);
-        let mut input_fans = Fans::default();
-        input_fans.rebuild(&self.input_corner_vertex, vertex_count);
+        let members = Members::new(std::mem::take(&mut self.merged_into), surface.fans);
         let mut seats = Seats {
             regions: self,
             members,
-            input_fans,
+            input_stars: InputStars::default(),
             seat: (0..vertex_count as u32).collect(),
             triangle_mark: Vec::new(),
             stamp: 0,
-            input_mark: Vec::new(),
-            input_stamp: 0,
             witness: 0,
             reach: Aabb::EMPTY,
             sample_hint: Vec::new(),
@@ -160,9 +210,10 @@ impl Regions {
             moved: Vec::new(),
             copies: Vec::new(),
         };
-        seats.triangle_mark = vec![0; seats.regions.input_corner_vertex.len() / 3];
-        seats.input_mark = seats.triangle_mark.clone();
-        for v in seats.ranked(&surface) {
+        seats.triangle_mark = vec![0; surface.topo.source_triangle.len()];
+        let ranked = seats.ranked(&surface);
+        seats.input_stars = InputStars::new(&surface, &seats.gathered(&ranked, surface.fans));
+        for v in ranked {
             seats.try_members(v, &mut surface);
         }
     }
@@ -177,12 +228,13 @@ struct Members {
 }
 
 impl Members {
-    /// The regions of the vertices standing in `fans`: each welded vertex belongs to the
-    /// end of its chain of `merged_into`. Members of a vertex with no live triangle (one
-    /// that stood alone from the start) are left out.
-    fn new(merged_into: &[u32], fans: &Fans) -> Members {
+    /// The regions of the vertices standing in `fans`, from `merged_into` (each welded
+    /// vertex's collapse target, or [`NONE`]): each vertex belongs to the end of its
+    /// chain. Members of a vertex with no live triangle (one that stood alone from the
+    /// start) are left out.
+    fn new(mut merged_into: Vec<u32>, fans: &Fans) -> Members {
         let n = merged_into.len();
-        let mut root = merged_into.to_vec();
+        let root = &mut merged_into;
         for v in 0..n {
             let mut r = v as u32;
             while root[r as usize] != NONE {
@@ -196,27 +248,31 @@ impl Members {
                 x = next;
             }
         }
-        let region_of = |v: usize| if root[v] == NONE { v } else { root[v] as usize };
+        for (v, r) in root.iter_mut().enumerate() {
+            if *r == NONE {
+                *r = v as u32;
+            }
+        }
+        let region = merged_into;
+        let kept = |r: u32| !fans.of(r).is_empty();
+        // As `Fans::rebuild`: offset[r + 1] counts r's members, then becomes the start
+        // of r's, then (as the fill advances it) their end.
         let mut offset = vec![0u32; n + 1];
-        for v in 0..n {
-            let r = region_of(v);
-            if !fans.of(r as u32).is_empty() {
-                offset[r + 1] += 1;
+        for &r in region.iter().filter(|&&r| kept(r)) {
+            offset[r as usize + 1] += 1;
+        }
+        let mut start = 0;
+        for slot in &mut offset[1..] {
+            (*slot, start) = (start, start + *slot);
+        }
+        let mut member = vec![0u32; start as usize];
+        for (v, &r) in region.iter().enumerate() {
+            if kept(r) {
+                let slot = &mut offset[r as usize + 1];
+                member[*slot as usize] = v as u32;
+                *slot += 1;
             }
         }
-        for v in 0..n {
-            offset[v + 1] += offset[v];
-        }
-        let mut fill = offset.clone();
-        let mut member = vec![0u32; offset[n] as usize];
-        for v in 0..n {
-            let r = region_of(v);
-            if !fans.of(r as u32).is_empty() {
-                member[fill[r] as usize] = v as u32;
-                fill[r] += 1;
-            }
-        }
-        let region = (0..n).map(|v| region_of(v) as u32).collect();
         Members {
             offset,
             member,
@@ -260,17 +316,13 @@ struct Point {
 struct Seats {
     regions: Regions,
     members: Members,
-    /// The input's fans: each welded vertex's input faces and attribute copies.
-    input_fans: Fans,
+    input_stars: InputStars,
     /// Standing vertex → the member that stands for it now.
     seat: Vec<u32>,
     /// Per working triangle: marked with the stamp of the region tried if it is a face
     /// of v's star, with the stamp + 1 if it is another face of the 2-ring.
     triangle_mark: Vec<u32>,
     stamp: u32,
-    /// Per input face: marked once it is among the region's gathered input faces.
-    input_mark: Vec<u32>,
-    input_stamp: u32,
     /// For each sample of each star face, the input face last found nearest to it.
     sample_hint: Vec<u32>,
     /// The box that the stars of the candidates tried lie in.
@@ -294,6 +346,21 @@ struct Seats {
 impl Seats {
     fn position(&self, surface: &Surface<'_>, v: u32) -> Vec3 {
         surface.origin[self.seat[v as usize] as usize]
+    }
+
+    /// The vertices whose input faces trying the regions of `ranked` reads: the members
+    /// of each and of its neighbours' regions.
+    fn gathered(&self, ranked: &[u32], fans: &Fans) -> Vec<bool> {
+        let mut wanted = vec![false; self.seat.len()];
+        for &v in ranked {
+            let ring = fans.of(v).iter().flat_map(|e| [e.next, e.prev]);
+            for r in std::iter::once(v).chain(ring) {
+                for &m in self.members.of(r) {
+                    wanted[m as usize] = true;
+                }
+            }
+        }
+        wanted
     }
 
     /// The regions to try, farthest first: those whose members lie at least
@@ -361,15 +428,6 @@ impl Seats {
         }
         self.stamp += 2;
         self.stamp
-    }
-
-    fn next_input_stamp(&mut self) -> u32 {
-        if self.input_stamp == u32::MAX {
-            self.input_mark.fill(0);
-            self.input_stamp = 0;
-        }
-        self.input_stamp += 1;
-        self.input_stamp
     }
 
     /// Tries every member of v's region in v's place and seats the best one, if it is
@@ -486,29 +544,30 @@ impl Seats {
                 self.add_point(surface, surface.origin[m as usize], [r, NONE, NONE]);
             }
         }
-        let input_stamp = self.next_input_stamp();
         let mut ranges = Vec::with_capacity(regions.len());
+        let mut faces = Vec::new();
         for &r in &regions {
+            // A face between two regions is listed with each: measuring it twice costs
+            // less than marking every input face.
+            faces.clear();
+            for &m in self.members.of(r) {
+                faces.extend_from_slice(self.input_stars.of(m));
+            }
+            faces.sort_unstable();
+            faces.dedup();
             let start = self.input_triangles.len() as u32;
-            for k in 0..self.members.of(r).len() {
-                let m = self.members.of(r)[k];
-                for j in 0..self.input_fans.of(m).len() {
-                    let t = (self.input_fans.of(m)[j].corner / 3) as usize;
-                    if self.input_mark[t] == input_stamp {
-                        continue;
-                    }
-                    self.input_mark[t] = input_stamp;
-                    let face = self.input_face(surface, t);
-                    self.input_triangles.push(face);
-                    // Between the members of v's region the input's faces may lie off
-                    // the result where their corners do not; the faces elsewhere move
-                    // little with v.
-                    if r == v {
-                        let corners = &self.regions.input_corner_vertex[3 * t..3 * t + 3];
-                        let near = [0, 1, 2].map(|k| self.members.region[corners[k] as usize]);
-                        for [s0, s1, s2] in SAMPLES {
-                            self.add_point(surface, face.a * s0 + face.b * s1 + face.c * s2, near);
-                        }
+            for &t in &faces {
+                let t = t as usize;
+                let face = self.input_face(surface, t);
+                self.input_triangles.push(face);
+                // Between the members of v's region the input's faces may lie off the
+                // result where their corners do not; the faces elsewhere move little
+                // with v.
+                if r == v {
+                    let near =
+                        [0, 1, 2].map(|k| self.members.region[surface.input_corner(t, k) as usize]);
+                    for [s0, s1, s2] in SAMPLES {
+                        self.add_point(surface, face.a * s0 + face.b * s1 + face.c * s2, near);
                     }
                 }
             }
@@ -587,8 +646,7 @@ impl Seats {
     }
 
     fn input_face(&self, surface: &Surface<'_>, t: usize) -> Triangle {
-        let corner =
-            |k: usize| surface.origin[self.regions.input_corner_vertex[3 * t + k] as usize];
+        let corner = |k: usize| surface.origin[surface.input_corner(t, k) as usize];
         Triangle::new(corner(0), corner(1), corner(2))
     }
 
@@ -604,7 +662,7 @@ impl Seats {
         if star.all(|m| Some(m) == first) {
             return true;
         }
-        let mut input = (self.input_fans.of(c).iter()).map(|e| material[(e.corner / 3) as usize]);
+        let mut input = (self.input_stars.of(c).iter()).map(|&t| material[t as usize]);
         let first = input.next();
         !input.all(|m| Some(m) == first)
     }
@@ -659,8 +717,12 @@ impl Seats {
             }
         }
         let regions = &self.regions;
-        for e in self.input_fans.of(c) {
-            let own = regions.input_corner_attribute[e.corner as usize];
+        for &t in self.input_stars.of(c) {
+            let t = t as usize;
+            let Some(k) = (0..3).find(|&k| surface.input_corner(t, k) == c) else {
+                continue;
+            };
+            let own = surface.input_copy(t, k);
             let mut end = own;
             while regions.copy_went_to[end as usize] != NONE {
                 end = regions.copy_went_to[end as usize];

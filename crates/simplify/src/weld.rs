@@ -34,6 +34,10 @@ pub(crate) struct Topology {
     pub(crate) source_triangle: Vec<u32>,
     /// Material of each working triangle.
     pub(crate) material: Vec<u32>,
+    /// Welded vertex and attribute copy of each input vertex: with the input's indices
+    /// and `source_triangle`, the corners the working triangles started with.
+    pub(crate) welded_of_input: Vec<u32>,
+    pub(crate) copy_of_input: Vec<u32>,
     /// The normalisation: input position = `centre` + position × `diagonal`.
     pub(crate) centre: DVec3,
     pub(crate) diagonal: f64,
@@ -165,6 +169,8 @@ impl Topology {
             corner_attribute,
             source_triangle,
             material,
+            welded_of_input: welded,
+            copy_of_input: duplicate_of,
             centre,
             diagonal: 1.0 / scale,
         }
