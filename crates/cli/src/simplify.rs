@@ -60,7 +60,9 @@ pub struct SimplifyArgs {
     pub inner_feature_weight: f32,
     /// Where a collapsed edge's vertex goes: onto one of its endpoints (half-edge
     /// collapse: the result keeps a subset of the original vertices, with their UVs and
-    /// normals) or to the point of least quadric error (smaller error, new positions).
+    /// normals; where the surface lies farthest from the original, each kept vertex is
+    /// then chosen again among the original vertices it merged) or to the point of
+    /// least quadric error (smaller error, new positions).
     #[arg(long, value_enum, default_value_t = PlacementArg::Endpoint)]
     pub placement: PlacementArg,
     /// Edges whose faces meet at more than this dihedral angle (degrees) are creases.

@@ -13,17 +13,17 @@
 //! meshoptimizer's; the ten cells — five models at 25 and 10 % — and eight
 //! models at 50, 25 and 10 %): 9 of 10 and 22 of 24 no worse before (geometric means
 //! 0.627 and 0.630), 10 of 10 and 23 of 24 after (0.611 and 0.607). Beetle at 25 % goes
-//! from 0.891 to 0.823 % of the diagonal (meshoptimizer 0.838), at 10 % from 3.16 to 2.76;
-//! cow at 25 % from 0.58 to 0.50, teapot at 10 % from 0.82 to 0.64; bunny, fandisk and
-//! rocker-arm measure the same.
+//! from 0.891 to 0.823 % of the diagonal (meshoptimizer 0.838), at 10 % from 3.16 to 2.90;
+//! spot at 10 % from 1.04 to 0.94, teapot at 10 % from 0.82 to 0.64, suzanne at 10 % from
+//! 4.79 to 4.45; bunny, fandisk and rocker-arm measure the same.
 //!
 //! A candidate member c of v's region is measured by the larger of two one-sided
 //! distances, with v moved to c (squared, like every cost here):
-//! - input → result: the members of v's region and of its neighbours' regions, and 12
+//! - input → result: the members of v's region and of its neighbours' regions, and 7
 //!   points on each input face of v's members, against the result; only v's star moves,
 //!   so each point's distance to the rest is worked out once, and only as far as a
 //!   candidate needs it;
-//! - result → input: 12 points on each face of v's star against the input faces of those
+//! - result → input: 7 points on each face of v's star against the input faces of those
 //!   members.
 //!
 //! Without the points on the input faces beetle at 10 % ends at 4.04 % (the corners of
@@ -65,27 +65,19 @@ const GAIN: f32 = 1e-3;
 /// than the nearest one are tied with it for nearest: rounding, not geometry.
 const NEAREST_TIE: f32 = 1e-6;
 
-/// Samples per star face for the result → input distance: the barycentric grid of step
-/// 1/4 less the corners, which lie on the input. The centroid and edge midpoints alone
-/// missed a spot region's worst point, a quarter of the way along an edge.
-const SAMPLES: [[f32; 3]; 12] = {
-    let mut samples = [[0.0; 3]; 12];
-    let mut n = 0;
-    let mut i = 0;
-    while i <= 4 {
-        let mut j = 0;
-        while i + j <= 4 {
-            let k = 4 - i - j;
-            if i != 4 && j != 4 && k != 4 {
-                samples[n] = [i as f32 / 4.0, j as f32 / 4.0, k as f32 / 4.0];
-                n += 1;
-            }
-            j += 1;
-        }
-        i += 1;
-    }
-    samples
-};
+/// Where a face is sampled (barycentric weights): the grid of step 1/3 less the corners,
+/// which lie on the input — the centroid and two points on each edge. The grid of step
+/// 1/4 (12 points) measured the same on the shared models but for suzanne at 50 %
+/// (1.346 % against 1.315), for a quarter more of the re-choosing's time on spot at 10 %.
+const SAMPLES: [[f32; 3]; 7] = [
+    [1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0],
+    [2.0 / 3.0, 1.0 / 3.0, 0.0],
+    [1.0 / 3.0, 2.0 / 3.0, 0.0],
+    [0.0, 2.0 / 3.0, 1.0 / 3.0],
+    [0.0, 1.0 / 3.0, 2.0 / 3.0],
+    [1.0 / 3.0, 0.0, 2.0 / 3.0],
+    [2.0 / 3.0, 0.0, 1.0 / 3.0],
+];
 
 /// What a run records of its collapses for re-choosing the kept vertices.
 pub(crate) struct Regions {
@@ -206,6 +198,7 @@ impl Regions {
             points: Vec::new(),
             fixed_faces: Vec::new(),
             input_triangles: Vec::new(),
+            input_bounds: Vec::new(),
             star: Vec::new(),
             moved: Vec::new(),
             copies: Vec::new(),
@@ -335,6 +328,8 @@ struct Seats {
     /// gathered (grouped by region, see [`StarFace::near`]).
     fixed_faces: Vec<Triangle>,
     input_triangles: Vec<Triangle>,
+    /// The box and the (scaled) normal of each of `input_triangles`.
+    input_bounds: Vec<(Aabb, Vec3)>,
     /// v's star, and its faces with v moved to the candidate (with the ranking's own
     /// stars between regions).
     star: Vec<StarFace>,
@@ -505,6 +500,7 @@ impl Seats {
         self.fixed_faces.clear();
         self.points.clear();
         self.input_triangles.clear();
+        self.input_bounds.clear();
         // Star faces are marked s, the 2-ring's others s + 1.
         let s = self.next_stamp();
         for e in fans.of(v) {
@@ -560,6 +556,7 @@ impl Seats {
                 let t = t as usize;
                 let face = self.input_face(surface, t);
                 self.input_triangles.push(face);
+                self.input_bounds.push((face.aabb(), face.scaled_normal()));
                 // Between the members of v's region the input's faces may lie off the
                 // result where their corners do not; the faces elsewhere move little
                 // with v.
@@ -589,10 +586,7 @@ impl Seats {
     /// move of v changes its distance to the result: the result off v's star is no
     /// farther from it than the box that every candidate's star lies in.
     fn add_point(&mut self, surface: &Surface<'_>, at: Vec3, near: [u32; 3]) {
-        let outside = (self.reach.min - at)
-            .max(at - self.reach.max)
-            .max(Vec3::ZERO);
-        let to_reach = outside.length_squared();
+        let to_reach = box_distance2(&self.reach, at);
         self.points.push(Point {
             at,
             near,
@@ -689,12 +683,24 @@ impl Seats {
         for f in &self.star {
             let normal = (f.a - p).cross(f.b - p);
             let centre = (p + f.a + f.b) / 3.0;
-            // The nearest input face, and the nearest of those that agree.
-            let (mut nearest, mut agreeing) = (f32::INFINITY, f32::INFINITY);
-            for face in std::iter::once(&f.source).chain(&self.input_triangles) {
+            // The nearest input face, and the nearest of those that agree; a face whose
+            // box lies beyond the tie with the nearest so far can be neither tied nor
+            // nearer.
+            let mut nearest = distance2(&f.source, centre);
+            let mut agreeing = if f.source.scaled_normal().dot(normal) > 0.0 {
+                nearest
+            } else {
+                f32::INFINITY
+            };
+            for (face, (bounds, face_normal)) in self.input_triangles.iter().zip(&self.input_bounds)
+            {
+                let reach = (nearest.sqrt() + NEAREST_TIE).powi(2);
+                if box_distance2(bounds, centre) > reach {
+                    continue;
+                }
                 let d = distance2(face, centre);
                 nearest = nearest.min(d);
-                if d < agreeing && face.scaled_normal().dot(normal) > 0.0 {
+                if d < agreeing && face_normal.dot(normal) > 0.0 {
                     agreeing = d;
                 }
             }
@@ -813,6 +819,15 @@ impl Seats {
         }
         Some(farthest)
     }
+}
+
+/// Squared distance from `p` to `bounds` (0 inside).
+#[inline]
+fn box_distance2(bounds: &Aabb, p: Vec3) -> f32 {
+    (bounds.min - p)
+        .max(p - bounds.max)
+        .max(Vec3::ZERO)
+        .length_squared()
 }
 
 /// Squared distance from `p` to `face`.
