@@ -326,7 +326,7 @@ struct Seats {
     points: Vec<Point>,
     /// The faces of the 2-ring other than v's star, and the input faces of the members
     /// gathered (grouped by region, see [`StarFace::near`]).
-    fixed_faces: Vec<Triangle>,
+    fixed_faces: Vec<(Triangle, Aabb)>,
     input_triangles: Vec<Triangle>,
     /// The box and the (scaled) normal of each of `input_triangles`.
     input_bounds: Vec<(Aabb, Vec3)>,
@@ -520,7 +520,7 @@ impl Seats {
                 if self.triangle_mark[t] < s {
                     self.triangle_mark[t] = s + 1;
                     let face = self.face(surface, n, e);
-                    self.fixed_faces.push(face);
+                    self.fixed_faces.push((face, face.aabb()));
                 }
             }
         }
@@ -624,8 +624,18 @@ impl Seats {
             .flat_map(|&r| surface.fans.of(r).iter().map(move |e| (r, e)))
             .filter(|(_, e)| self.triangle_mark[(e.corner / 3) as usize] < s)
             .map(|(r, e)| self.face(surface, r, e));
-        for face in near_faces.chain(self.fixed_faces.iter().copied()) {
+        for face in near_faces {
             nearest = nearest.min(distance2(&face, point.at));
+            if nearest <= enough {
+                self.points[i].fixed = nearest;
+                return nearest;
+            }
+        }
+        for (face, bounds) in &self.fixed_faces {
+            if box_distance2(bounds, point.at) >= nearest {
+                continue;
+            }
+            nearest = nearest.min(distance2(face, point.at));
             if nearest <= enough {
                 self.points[i].fixed = nearest;
                 return nearest;
@@ -804,6 +814,9 @@ impl Seats {
                 for t in near {
                     if nearest <= farthest {
                         break;
+                    }
+                    if box_distance2(&self.input_bounds[t as usize].0, q) >= nearest {
+                        continue;
                     }
                     let d = distance2(&self.input_triangles[t as usize], q);
                     if d < nearest {
