@@ -51,10 +51,10 @@ use crate::weld::{FanEntry, Fans, Topology, NONE};
 /// The regions tried are those whose members lie at least this share of the worst
 /// region's distance from their star (in distance, not squared). Beetle at 25 % needs
 /// the regions within 0.7 of the worst (at 0.8 it ends at 0.841 % of the diagonal
-/// against meshoptimizer's 0.838): its worst region has no better member, but moving a
-/// neighbour's lowers it. Trying more buys little for much: at 0.5 the 24 cells'
+/// against meshoptimizer's 0.838, at 0.85 at 0.891): the region that sets its error is
+/// not the one ranked worst. Trying more buys little for much: at 0.5 the 24 cells'
 /// geometric mean is 0.593 (0.607 at 0.7), and spot at 10 % tries 104 regions instead
-/// of 18, which takes four times what its run takes.
+/// of 18.
 const TRIED_SHARE: f32 = 0.7;
 
 /// A member replaces the kept vertex only if it lowers the region's distance by more
@@ -190,7 +190,7 @@ impl Regions {
             members,
             input_stars: InputStars::default(),
             seat: (0..vertex_count as u32).collect(),
-            triangle_mark: Vec::new(),
+            triangle_mark: vec![0; surface.topo.source_triangle.len()],
             stamp: 0,
             witness: 0,
             reach: Aabb::EMPTY,
@@ -203,7 +203,6 @@ impl Regions {
             moved: Vec::new(),
             copies: Vec::new(),
         };
-        seats.triangle_mark = vec![0; surface.topo.source_triangle.len()];
         let ranked = seats.ranked(&surface);
         seats.input_stars = InputStars::new(&surface, &seats.gathered(&ranked, surface.fans));
         for v in ranked {
@@ -330,8 +329,8 @@ struct Seats {
     input_triangles: Vec<Triangle>,
     /// The box and the (scaled) normal of each of `input_triangles`.
     input_bounds: Vec<(Aabb, Vec3)>,
-    /// v's star, and its faces with v moved to the candidate (with the ranking's own
-    /// stars between regions).
+    /// v's star, and its faces with v moved to the candidate (in the ranking, each
+    /// region's star).
     star: Vec<StarFace>,
     moved: Vec<Triangle>,
     /// (copy of v, copy of the candidate) for each of v's copies on the star.
@@ -364,7 +363,7 @@ impl Seats {
     /// to the result that costs a few faces a member.
     fn ranked(&mut self, surface: &Surface<'_>) -> Vec<u32> {
         let mut ranked: Vec<(f32, u32)> = Vec::new();
-        let share = TRIED_SHARE;
+        let share2 = TRIED_SHARE * TRIED_SHARE;
         let (mut worst, mut cut) = (0.0f32, 0.0f32);
         for v in 0..surface.origin.len() as u32 {
             let members = self.members.of(v);
@@ -407,11 +406,10 @@ impl Seats {
                 farthest = farthest.max(nearest);
             }
             worst = worst.max(farthest);
-            cut = worst * share * share;
+            cut = worst * share2;
             ranked.push((farthest, v));
         }
-        let threshold = worst * share * share;
-        ranked.retain(|r| r.0 > 0.0 && r.0 >= threshold);
+        ranked.retain(|r| r.0 > 0.0 && r.0 >= cut);
         ranked.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
         ranked.into_iter().map(|r| r.1).collect()
     }
@@ -455,8 +453,8 @@ impl Seats {
         }
         // Without strict orientation, the star is held to facing the input's nearest
         // face no less than it did, as far as the faces gathered show: the best winner
-        // that does is seated (measured once a run's candidates are known, as it takes
-        // every gathered input face for every face of the star).
+        // that does is seated (counted once the region's candidates are known, since
+        // the count takes every gathered input face for every face of the star).
         if surface.input_faces.is_none() && !winners.is_empty() {
             let before = self.faces_away(pv);
             while let Some((c, _)) = winners.last() {
@@ -481,9 +479,9 @@ impl Seats {
         }
     }
 
-    /// Gathers what measuring v's candidates takes: its star, the member points of its
-    /// region and its neighbours' with their distance to the 2-ring's other faces, and
-    /// those members' input faces.
+    /// Gathers what measuring v's candidates takes: its star, the 2-ring's other faces,
+    /// the points of the input to measure (see the module text) and the input faces of
+    /// the members of v's region and its neighbours'.
     fn gather(&mut self, v: u32, surface: &Surface<'_>) {
         let fans = surface.fans;
         self.star.clear();
