@@ -826,3 +826,97 @@ fn the_error_profile_follows_a_run_to_the_target() {
     assert!(last <= target && last + 2 >= target, "{last} for {target}");
     assert!(error > 0.0);
 }
+
+/// Messy meshes — jittered, split into UV charts at random, with fins on random edges
+/// (non-manifold), zero-area triangles, two materials — simplify to valid meshes with
+/// every option: no panic, no NaN, every output vertex an input vertex with its own
+/// position under endpoint placement, and never more triangles than the input.
+#[test]
+fn messy_meshes_simplify_validly_with_every_option() {
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = move |n: u32| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % u64::from(n)) as u32
+    };
+    for case in 0..24 {
+        let mut mesh = sphere(5 + case % 4, 7 + case % 5);
+        planar_uvs(&mut mesh);
+        for p in &mut mesh.positions {
+            *p += Vec3::new(next(100) as f32, next(100) as f32, next(100) as f32) * 2e-3;
+        }
+        let mut uvs = mesh.uvs.take().unwrap();
+        // A seam: some corners take a copy of their vertex with another UV.
+        for corner in 0..mesh.indices.len() {
+            if next(9) == 0 {
+                let v = mesh.indices[corner] as usize;
+                mesh.positions.push(mesh.positions[v]);
+                uvs.push(uvs[v] + Vec2::new(0.5, 0.0));
+                mesh.indices[corner] = mesh.positions.len() as u32 - 1;
+            }
+        }
+        let triangles = mesh.triangle_count() as u32;
+        for _ in 0..3 {
+            // A fin on an existing edge, and a zero-area triangle along one.
+            let t = next(triangles) as usize;
+            let [a, b, c] = mesh.triangle(t);
+            let tip = mesh.positions[c as usize] * 1.3;
+            mesh.positions.push(tip);
+            uvs.push(Vec2::ZERO);
+            let middle = (mesh.positions[a as usize] + mesh.positions[b as usize]) * 0.5;
+            mesh.positions.push(middle);
+            uvs.push(Vec2::ZERO);
+            let n = mesh.positions.len() as u32;
+            mesh.indices.extend([b, a, n - 2, a, b, n - 1]);
+        }
+        mesh.uvs = Some(uvs);
+        let count = mesh.triangle_count() as u32;
+        mesh.material_ranges = vec![
+            MaterialRange {
+                material: 0,
+                first_triangle: 0,
+                triangle_count: count / 2,
+            },
+            MaterialRange {
+                material: 1,
+                first_triangle: count / 2,
+                triangle_count: count - count / 2,
+            },
+        ];
+        mesh.validate().unwrap();
+        for (placement, keep_seams, strict_orientation) in [
+            (Placement::Endpoint, true, false),
+            (Placement::Endpoint, false, false),
+            (Placement::Endpoint, true, true),
+            (Placement::Optimal, true, false),
+        ] {
+            for ratio in [0.5, 0.2, 0.05] {
+                let options = SimplifyOptions {
+                    target: Target::Ratio(ratio),
+                    placement,
+                    keep_seams,
+                    strict_orientation,
+                    ..SimplifyOptions::default()
+                };
+                let what = format!("case {case} at {ratio}, {placement:?}, seams kept {keep_seams}, strict {strict_orientation}");
+                let result = simplify(&mesh, &options).unwrap();
+                result
+                    .mesh
+                    .validate()
+                    .unwrap_or_else(|e| panic!("{what}: {e:?}"));
+                assert!(result.error.is_finite(), "{what}");
+                assert!(result.triangles <= mesh.triangle_count(), "{what}");
+                assert!(
+                    result.mesh.positions.iter().all(|p| p.is_finite()),
+                    "{what}"
+                );
+                if placement == Placement::Endpoint {
+                    for (p, &v) in result.mesh.positions.iter().zip(&result.vertex_origin) {
+                        assert_eq!(*p, mesh.positions[v as usize], "{what}");
+                    }
+                }
+            }
+        }
+    }
+}
