@@ -19,11 +19,11 @@
 //!
 //! A candidate member c of v's region is measured by the larger of two one-sided
 //! distances, with v moved to c (squared, like every cost here):
-//! - input → result: the members of v's region and of its neighbours' regions, and 7
+//! - input → result: the members of v's region and of its neighbours' regions, and 12
 //!   points on each input face of v's members, against the result; only v's star moves,
 //!   so each point's distance to the rest is worked out once, and only as far as a
 //!   candidate needs it;
-//! - result → input: 7 points on each face of v's star against the input faces of those
+//! - result → input: 12 points on each face of v's star against the input faces of those
 //!   members.
 //!
 //! Without the points on the input faces beetle at 10 % ends at 4.04 % (the corners of
@@ -65,19 +65,29 @@ const GAIN: f32 = 1e-3;
 /// than the nearest one are tied with it for nearest: rounding, not geometry.
 const NEAREST_TIE: f32 = 1e-6;
 
-/// Where a face is sampled (barycentric weights): the grid of step 1/3 less the corners,
-/// which lie on the input — the centroid and two points on each edge. The grid of step
-/// 1/4 (12 points) measured the same on the shared models but for suzanne at 50 %
-/// (1.346 % against 1.315), for a quarter more of the re-choosing's time on spot at 10 %.
-const SAMPLES: [[f32; 3]; 7] = [
-    [1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0],
-    [2.0 / 3.0, 1.0 / 3.0, 0.0],
-    [1.0 / 3.0, 2.0 / 3.0, 0.0],
-    [0.0, 2.0 / 3.0, 1.0 / 3.0],
-    [0.0, 1.0 / 3.0, 2.0 / 3.0],
-    [1.0 / 3.0, 0.0, 2.0 / 3.0],
-    [2.0 / 3.0, 0.0, 1.0 / 3.0],
-];
+/// Where a face is sampled (barycentric weights): the grid of step 1/4 less the corners,
+/// which lie on the input. The grid of step 1/3 (7 points) measured the same on the
+/// shared models, but a star face sampled that coarsely can leave the input between its
+/// points: with strict orientation checked only for the best candidates, suzanne at 10 %
+/// ended at 5.42 % of the diagonal result → input with it and at 4.41 with this one.
+const SAMPLES: [[f32; 3]; 12] = {
+    let mut samples = [[0.0; 3]; 12];
+    let mut n = 0;
+    let mut i = 0;
+    while i <= 4 {
+        let mut j = 0;
+        while i + j <= 4 {
+            let k = 4 - i - j;
+            if i != 4 && j != 4 && k != 4 {
+                samples[n] = [i as f32 / 4.0, j as f32 / 4.0, k as f32 / 4.0];
+                n += 1;
+            }
+            j += 1;
+        }
+        i += 1;
+    }
+    samples
+};
 
 /// What a run records of its collapses for re-choosing the kept vertices.
 pub(crate) struct Regions {
