@@ -79,7 +79,7 @@ pub struct SimplifyArgs {
     pub uv_weight: f32,
     /// The strictest orientation test: every face a collapse changes must face the way
     /// the original face nearest to it does, which also catches faces that span a fold
-    /// or a thin part (an ear, a leg) and would show their back. 1.5–2.3 times slower on
+    /// or a thin part (an ear, a leg) and would show their back. 1.4–3.0 times slower on
     /// the shared models (most where they have sharp creases or thin parts), more where
     /// many small parts crowd together (a CAD export of a gun: 12 times, a house: 6), and
     /// on such models it may stop short of low targets rather than break the rule.

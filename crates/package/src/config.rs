@@ -25,7 +25,7 @@
 //! inner_feature_weight = 1.0
 //! crease_angle_deg = 40.0
 //! uv_weight = 0.0               # e.g. 0.1 to keep textures steadier
-//! strict_orientation = false    # true: no face shows its back (1.5–2.3 times the time)
+//! strict_orientation = false    # true: no face shows its back (1.4–3.0 times the time)
 //!
 //! [objects."Library"]           # keyed by the source's object name
 //! name = "University Library"

@@ -144,7 +144,7 @@ pub struct SimplifyOptions {
     /// not only the way its own input face did. Catches faces that span a fold or a thin
     /// part (an ear, a leg, a teapot's knob) and would show their back. Costs a look at
     /// the input near every changed face, through a grid that decides most of them by
-    /// the normals alone (1.5–2.3 times the plain run's time on the shared models: see
+    /// the normals alone (1.4–3.0 times the plain run's time on the shared models: see
     /// BENCHMARKS.md), and on such models stops short of low targets rather than break
     /// the rule.
     pub strict_orientation: bool,

@@ -13,7 +13,7 @@
 //! where a cell holds faces that face apart — a thin part, a sharp crease — and then only
 //! to the faces that can decide. The answer is the same as the exact search's in every
 //! case (a test compares the two; the shared models' strict outputs were byte-identical
-//! before and after), and a strict run now takes 1.5–2.3 times a plain one
+//! before and after), and a strict run now takes 1.4–3.0 times a plain one
 //! (crates/simplify/BENCHMARKS.md). The BVH remains for the queries the grid does not
 //! cover cheaply.
 

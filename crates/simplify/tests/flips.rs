@@ -9,7 +9,7 @@
 //! - the criterion, each output triangle's normal against the normal of the
 //!   original triangle nearest to its centroid (dot > 0), holds on every case with
 //!   `SimplifyOptions::strict_orientation`, which tests it for every face a collapse
-//!   changes. By default (1.5–2.3 times faster) it is held to the counts in
+//!   changes. By default (1.4–3.0 times faster) it is held to the counts in
 //!   [`NEAREST_FACE_AWAY`]: the faces that fail face their own input's way but span a
 //!   fold or a thin part (a cow's ear, the teapot's knob, a beetle's leg) so that their
 //!   centroid lies nearer the surface on the other side; meshoptimizer, printed
