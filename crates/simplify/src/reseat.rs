@@ -294,9 +294,8 @@ struct StarFace {
     a: Vec3,
     b: Vec3,
     source: Triangle,
-    /// The standing vertices of its corners, and the ranges of `input_triangles` that
-    /// their members' input faces take (where a sample of it is nearest, most likely).
-    regions: [u32; 3],
+    /// The ranges of `input_triangles` that the input faces of its corners' regions take
+    /// (where a sample of it is nearest, most likely).
     near: [(u32, u32); 3],
 }
 
@@ -501,7 +500,6 @@ impl Seats {
                 a: self.position(surface, e.next),
                 b: self.position(surface, e.prev),
                 source: self.input_face(surface, (e.corner / 3) as usize),
-                regions: [v, e.next, e.prev],
                 near: [(0, 0); 3],
             });
         }
@@ -581,8 +579,8 @@ impl Seats {
         self.sample_hint.clear();
         self.sample_hint
             .resize(self.star.len() * SAMPLES.len(), NONE);
-        for face in &mut self.star {
-            face.near = face.regions.map(|r| {
+        for (face, e) in self.star.iter_mut().zip(fans.of(v)) {
+            face.near = [v, e.next, e.prev].map(|r| {
                 (ranges.iter())
                     .find(|&&(x, _)| x == r)
                     .map_or((0, 0), |&(_, range)| range)
