@@ -41,6 +41,19 @@ fn main() {
         strict_orientation: std::env::var_os("NEAREST").is_some(),
         ..SimplifyOptions::default()
     };
+    if std::env::var_os("HASH").is_some() {
+        // A fingerprint of the output, to check that a change leaves it byte for byte.
+        let result = simplify(&mesh, &options).expect("valid");
+        let mut h = 0xcbf2_9ce4_8422_2325u64;
+        let mut eat = |x: u32| h = (h ^ u64::from(x)).wrapping_mul(0x0100_0000_01b3);
+        result.mesh.indices.iter().for_each(|&i| eat(i));
+        for p in &result.mesh.positions {
+            p.to_array().iter().for_each(|c| eat(c.to_bits()));
+        }
+        eat(result.error.to_bits());
+        println!("{name} {ratio}: {} triangles, output {h:016x}", result.triangles);
+        return;
+    }
     if std::env::var_os("QUALITY").is_some() {
         let result = simplify(&mesh, &options).expect("valid");
         let q = meshwalk_simplify::compare(
