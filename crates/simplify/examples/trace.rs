@@ -1,4 +1,10 @@
 //! Runs the simplifier on one shared model: `cargo run --release --example trace -- NAME RATIO`.
+//!
+//! Prints meshwalk's and meshoptimizer's times (`RUNS=n`: medians of n interleaved runs).
+//! `HASH=1` prints a fingerprint of the output instead, to show that a change meant to be
+//! pure speed leaves every output byte as it was; `QUALITY=1` prints both Hausdorff
+//! errors (`DUMP=dir` writes both outputs as OBJ). Options: `PLACEMENT=optimal`,
+//! `NEAREST=1` (strict orientation), `UVW`, `FW`, `IFW`, `CREASE`.
 use std::path::Path;
 use std::time::Instant;
 
@@ -51,7 +57,10 @@ fn main() {
             p.to_array().iter().for_each(|c| eat(c.to_bits()));
         }
         eat(result.error.to_bits());
-        println!("{name} {ratio}: {} triangles, output {h:016x}", result.triangles);
+        println!(
+            "{name} {ratio}: {} triangles, output {h:016x}",
+            result.triangles
+        );
         return;
     }
     if std::env::var_os("QUALITY").is_some() {
