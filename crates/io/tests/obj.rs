@@ -316,6 +316,28 @@ fn line_continuations_join_lines() {
 }
 
 #[test]
+fn bytes_that_are_not_utf8_read_as_replacement_characters_and_keep_line_numbers() {
+    let bytes = b"o caf\xe9\nv 0 0 0\nv 1 0 \\\n0\nv 0 1 0\nf 1 2 3\nf 1 2 7\n";
+    let load = |bytes: &[u8]| {
+        load_bytes(
+            bytes,
+            Format::Obj,
+            Path::new("test.obj"),
+            &NoAssets,
+            &LoadOptions::default(),
+        )
+    };
+    let error = load(bytes).expect_err("must be rejected").to_string();
+    assert_eq!(
+        error,
+        "test.obj:7: vertex index 7 is out of range: 3 defined so far"
+    );
+    let scene = load(&bytes[..bytes.len() - 8]).unwrap().scene;
+    assert_eq!(scene.objects[0].name, "caf\u{fffd}");
+    assert_eq!(scene.triangle_count(), 1);
+}
+
+#[test]
 fn degenerate_faces_and_duplicate_vertices_load() {
     let scene = parse("v 0 0 0\nv 0 0 0\nv 1 0 0\nf 1 2 3\nf 1 1 3\n")
         .unwrap()
