@@ -10,8 +10,12 @@ use meshwalk_io::{load, load_bytes, Format, LoadOptions, NoAssets};
 use meshwalk_mesh::{TextureSource, UpAxis};
 
 fn parse(text: &str) -> Result<meshwalk_io::Loaded, meshwalk_io::LoadError> {
+    parse_bytes(text.as_bytes())
+}
+
+fn parse_bytes(bytes: &[u8]) -> Result<meshwalk_io::Loaded, meshwalk_io::LoadError> {
     load_bytes(
-        text.as_bytes(),
+        bytes,
         Format::Obj,
         Path::new("test.obj"),
         &NoAssets,
@@ -318,21 +322,14 @@ fn line_continuations_join_lines() {
 #[test]
 fn bytes_that_are_not_utf8_read_as_replacement_characters_and_keep_line_numbers() {
     let bytes = b"o caf\xe9\nv 0 0 0\nv 1 0 \\\n0\nv 0 1 0\nf 1 2 3\nf 1 2 7\n";
-    let load = |bytes: &[u8]| {
-        load_bytes(
-            bytes,
-            Format::Obj,
-            Path::new("test.obj"),
-            &NoAssets,
-            &LoadOptions::default(),
-        )
-    };
-    let error = load(bytes).expect_err("must be rejected").to_string();
+    let error = parse_bytes(bytes)
+        .expect_err("must be rejected")
+        .to_string();
     assert_eq!(
         error,
         "test.obj:7: vertex index 7 is out of range: 3 defined so far"
     );
-    let scene = load(&bytes[..bytes.len() - 8]).unwrap().scene;
+    let scene = parse_bytes(&bytes[..bytes.len() - 8]).unwrap().scene;
     assert_eq!(scene.objects[0].name, "caf\u{fffd}");
     assert_eq!(scene.triangle_count(), 1);
 }
