@@ -17,22 +17,28 @@ models=("$@")
 [ ${#models[@]} -gt 0 ] || models=(stanford-bunny fandisk rocker-arm spot beetle)
 cargo build --release --locked -p meshwalk-simplify --example trace >&2
 out=$(mktemp)
-trap 'rm -f "$out"' EXIT
-# Inclusive instruction count of the first function whose line in the profile holds the
-# text $1. (awk reads to the end: an early exit would fail the pipeline under pipefail.)
+listing=$(mktemp)
+trap 'rm -f "$out" "$listing"' EXIT
 # Run from / : in the source tree callgrind_annotate shortens the paths and lists a
 # function's lines from its own file apart from those inlined from others.
 annotate() { (cd / && callgrind_annotate --inclusive=yes "$@" "$out" 2>/dev/null); }
+# Profiles one run of trace on model $1 at ratio $2, and lists its inclusive counts once
+# for every `count` that follows.
+profile() {
+  RUNS=1 valgrind --tool=callgrind --callgrind-out-file="$out" \
+    ./target/release/examples/trace "$1" "$2" >/dev/null 2>&1
+  annotate >"$listing"
+}
+# Inclusive instruction count of the first function whose line in the listing holds the
+# text $1.
 count() {
-  annotate |
-    awk -v text="$1" '!found && index($0, text) { gsub(",", "", $1); print $1; found = 1 }'
+  awk -v text="$1" '!found && index($0, text) { gsub(",", "", $1); print $1; found = 1 }' "$listing"
 }
 # Prints a table row: a part's name and its count in millions.
 row() { awk -v n="$1" -v c="${2:-0}" 'BEGIN { printf "| %s | %.1fM |\n", n, c / 1e6 }'; }
 if [ "${models[0]:-}" = --parts ]; then
   [ ${#models[@]} -eq 3 ] || { echo "usage: $0 --parts MODEL RATIO" >&2; exit 2; }
-  RUNS=1 valgrind --tool=callgrind --callgrind-out-file="$out" \
-    ./target/release/examples/trace "${models[1]}" "${models[2]}" >/dev/null 2>&1
+  profile "${models[1]}" "${models[2]}"
   run=$(count "collapse::Engine::run [")
   valid=$(count "collapse::Engine::valid [")
   commit=$(count "collapse::Engine::commit [")
@@ -86,8 +92,7 @@ echo "| model | target | meshwalk instructions | meshopt instructions | ratio |"
 echo "|---|---|---:|---:|---:|"
 for model in "${models[@]}"; do
   for ratio in 0.25 0.1; do
-    RUNS=1 valgrind --tool=callgrind --callgrind-out-file="$out" \
-      ./target/release/examples/trace "$model" "$ratio" >/dev/null 2>&1
+    profile "$model" "$ratio"
     ours=$(count "meshwalk_simplify::simplify ")
     theirs=$(count "meshopt_simplify ")
     awk -v m="$model" -v r="$ratio" -v o="$ours" -v t="$theirs" \
