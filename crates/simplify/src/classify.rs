@@ -67,13 +67,26 @@ pub(crate) fn classify(
     unit_normals: &[Vec3],
     crease_cos: f64,
 ) -> Classified {
-    let mut flags = vec![0u8; topology.position.len()];
-    // Boundary edges per vertex, saturating (only 0, 2 and "other" matter).
-    let mut open = vec![0u8; topology.position.len()];
-    let mut constrained = Vec::new();
-    let ca = &topology.corner_attribute;
+    let mut edges = EdgeClassifier {
+        topology,
+        unit_normals,
+        crease_cos,
+        flags: vec![0u8; topology.position.len()],
+        open: vec![0u8; topology.position.len()],
+        constrained: Vec::new(),
+    };
     for a in 0..topology.position.len() as u32 {
         let fan = fans.of(a);
+        if let Some(twins) = disk_twins(fan) {
+            // A disk: every edge is a consistently wound manifold edge, decided from
+            // the side of its smaller vertex.
+            for (e, &twin) in fan.iter().zip(&twins) {
+                if a < e.next {
+                    edges.decide(a, *e, 1, true, fan[usize::from(twin)].corner);
+                }
+            }
+            continue;
+        }
         for (i, e) in fan.iter().enumerate() {
             let b = e.next;
             // An edge with a twin half-edge b → a is decided from b's side when b is
@@ -97,57 +110,106 @@ pub(crate) fn classify(
                 }
             }
             let count = twins + repeats;
-            let consistent = twins == 1 && repeats == 0;
-            let c = e.corner;
-            let t = (c / 3) as usize;
-            let (c_b, _) = Topology::others(c);
             let other = if count == 1 { fan[last].corner } else { NONE };
-            let (border, feature, constraint) = match count {
-                0 => (true, true, true),
-                1 => {
-                    let s = (other / 3) as usize;
-                    let (_, other_prev) = Topology::others(other);
-                    let other_b = if consistent {
-                        other_prev
-                    } else {
-                        Topology::others(other).0
-                    };
-                    let seam = ca[c as usize] != ca[other as usize] || ca[c_b] != ca[other_b];
-                    let material = topology.material[t] != topology.material[s];
-                    let (n_t, n_s) = (unit_normals[t], unit_normals[s]);
-                    let crease = n_t != Vec3::ZERO
-                        && n_s != Vec3::ZERO
-                        && f64::from(n_t.dot(n_s)) < crease_cos;
-                    if consistent && (seam || material) {
-                        // The edge's other side, b → a in s, gets its own plane.
-                        constrained.push((other_b as u32, false));
-                    }
-                    (
-                        !consistent,
-                        !consistent || seam || material || crease,
-                        seam || material,
-                    )
-                }
-                _ => (true, true, false),
-            };
-            if count == 0 {
-                open[a as usize] = open[a as usize].saturating_add(1);
-                open[b as usize] = open[b as usize].saturating_add(1);
-            }
-            let bits = (u8::from(border) * BORDER) | (u8::from(feature) * FEATURE);
-            flags[a as usize] |= bits;
-            flags[b as usize] |= bits;
-            if constraint {
-                constrained.push((c, count == 0));
-            }
+            edges.decide(a, *e, count, twins == 1 && repeats == 0, other);
         }
     }
+    let EdgeClassifier {
+        mut flags,
+        open,
+        constrained,
+        ..
+    } = edges;
     for (f, &o) in flags.iter_mut().zip(&open) {
         if o != 0 && o != 2 {
             *f |= LOCKED;
         }
     }
     Classified { flags, constrained }
+}
+
+/// Longest fan that [`disk_twins`] matches (a bit per entry).
+const DISK_MAX: usize = 32;
+
+/// For a fan that is a disk — each entry's next vertex is exactly one entry's previous
+/// vertex, and no two entries share their next — the entry holding each entry's twin
+/// half-edge (next → the fan's vertex); `None` for any other fan (or one longer than
+/// [`DISK_MAX`]), which [`classify`] sweeps edge by edge. Nearly every vertex of a real
+/// mesh is such a disk, and matching its entries once costs half a sweep per edge.
+fn disk_twins(fan: &[FanEntry]) -> Option<[u8; DISK_MAX]> {
+    if fan.len() > DISK_MAX {
+        return None;
+    }
+    let mut twins = [0u8; DISK_MAX];
+    let mut taken = 0u32;
+    for (e, twin) in fan.iter().zip(&mut twins) {
+        let j = fan.iter().position(|f| f.prev == e.next)?;
+        *twin = j as u8;
+        taken |= 1 << j;
+    }
+    // Each entry matched a different one: the nexts are distinct (two equal ones would
+    // match the same first previous), and so, being as many, are the previous vertices.
+    (taken.count_ones() as usize == fan.len()).then_some(twins)
+}
+
+/// The flags and planes that [`classify`] accumulates edge by edge.
+struct EdgeClassifier<'a> {
+    topology: &'a Topology,
+    unit_normals: &'a [Vec3],
+    crease_cos: f64,
+    flags: Vec<u8>,
+    /// Boundary edges per vertex, saturating (only 0, 2 and "other" matter).
+    open: Vec<u8>,
+    constrained: Vec<(u32, bool)>,
+}
+
+impl EdgeClassifier<'_> {
+    /// Decides the edge of half-edge `e` from vertex a, held by `count` other
+    /// triangles (`consistent`: one, running the other way), `other`'s corner at a if
+    /// it is one.
+    #[inline(always)]
+    fn decide(&mut self, a: u32, e: FanEntry, count: u32, consistent: bool, other: u32) {
+        let topology = self.topology;
+        let ca = &topology.corner_attribute;
+        let b = e.next;
+        let c = e.corner;
+        let t = (c / 3) as usize;
+        let (c_b, _) = Topology::others(c);
+        let (border, feature, constraint) = match count {
+            0 => (true, true, true),
+            1 => {
+                let s = (other / 3) as usize;
+                let (other_next, other_prev) = Topology::others(other);
+                let other_b = if consistent { other_prev } else { other_next };
+                let seam = ca[c as usize] != ca[other as usize] || ca[c_b] != ca[other_b];
+                let material = topology.material[t] != topology.material[s];
+                let (n_t, n_s) = (self.unit_normals[t], self.unit_normals[s]);
+                let crease = n_t != Vec3::ZERO
+                    && n_s != Vec3::ZERO
+                    && f64::from(n_t.dot(n_s)) < self.crease_cos;
+                if consistent && (seam || material) {
+                    // The edge's other side, b → a in s, gets its own plane.
+                    self.constrained.push((other_b as u32, false));
+                }
+                (
+                    !consistent,
+                    !consistent || seam || material || crease,
+                    seam || material,
+                )
+            }
+            _ => (true, true, false),
+        };
+        if count == 0 {
+            self.open[a as usize] = self.open[a as usize].saturating_add(1);
+            self.open[b as usize] = self.open[b as usize].saturating_add(1);
+        }
+        let bits = (u8::from(border) * BORDER) | (u8::from(feature) * FEATURE);
+        self.flags[a as usize] |= bits;
+        self.flags[b as usize] |= bits;
+        if constraint {
+            self.constrained.push((c, count == 0));
+        }
+    }
 }
 
 /// The [`BORDER`] and [`LOCKED`] bits of a vertex with live fan `fan`, as [`classify`]
@@ -171,4 +233,41 @@ pub(crate) fn border_flags(fan: &[FanEntry]) -> u8 {
         }
     }
     (u8::from(border) * BORDER) | (u8::from(open != 0 && open != 2) * LOCKED)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fan of a vertex whose triangles (corners 3t) run through `rim` in order.
+    fn fan_through(rim: &[(u32, u32)]) -> Vec<FanEntry> {
+        (rim.iter().enumerate())
+            .map(|(t, &(next, prev))| FanEntry {
+                corner: 3 * t as u32,
+                next,
+                prev,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_closed_fan_is_a_disk_and_each_entry_finds_its_twin() {
+        // Around vertex 0: triangles 0 1 2, 0 2 3, 0 3 1.
+        let fan = fan_through(&[(1, 2), (2, 3), (3, 1)]);
+        let twins = disk_twins(&fan).expect("a disk");
+        // Edge 0 → 1 of the first triangle runs 1 → 0 in the third, whose prev is 1.
+        assert_eq!(&twins[..3], &[2, 0, 1]);
+    }
+
+    #[test]
+    fn open_and_non_manifold_fans_are_not_disks() {
+        // A boundary: nothing runs 3 → 0.
+        assert!(disk_twins(&fan_through(&[(1, 2), (2, 3)])).is_none());
+        // Two triangles on 0 → 1, and two with prev 1.
+        let doubled = fan_through(&[(1, 2), (2, 1), (1, 3), (3, 1)]);
+        assert!(disk_twins(&doubled).is_none());
+        // Longer than a mask holds.
+        let long: Vec<(u32, u32)> = (0..40).map(|i| (i + 1, (i + 1) % 40 + 1)).collect();
+        assert!(disk_twins(&fan_through(&long)).is_none());
+    }
 }

@@ -282,6 +282,9 @@ pub(crate) struct Engine {
     /// The regions the collapses merged, for re-choosing their kept vertices at the end
     /// (`crate::reseat`): half-edge collapses whose run is not recorded.
     regions: Option<Regions>,
+    /// With `regions`: the fans of the run's start, which list each vertex's input faces
+    /// for re-seating; kept by the first rebuild.
+    input_fans: Option<Fans>,
 }
 
 impl Engine {
@@ -387,6 +390,7 @@ impl Engine {
             log: Vec::new(),
             drift2: vec![0.0; n],
             regions,
+            input_fans: None,
             topo,
         }
     }
@@ -1411,14 +1415,15 @@ impl Engine {
     /// `crate::reseat`), before [`Engine::compact`]: working triangle t is still input
     /// face t.
     fn reseat(&mut self, input_indices: &[u32]) {
-        let Some(regions) = self.regions.take() else {
+        self.rebuild_fans();
+        let (Some(regions), Some(input_fans)) = (self.regions.take(), self.input_fans.take())
+        else {
             return;
         };
-        self.fans
-            .rebuild(&self.topo.corner_vertex, self.topo.position.len());
         regions.reseat(Surface {
             topo: &mut self.topo,
             fans: &self.fans,
+            input_fans: &input_fans,
             origin: &self.origin,
             flags: &self.flags,
             source_normal: &self.source_normal,
@@ -1426,6 +1431,17 @@ impl Engine {
             input_faces: self.input_faces.as_mut(),
             input_indices,
         });
+    }
+
+    /// Rebuilds the fans from the live triangles. The first rebuild of a run that
+    /// re-seats keeps the fans it replaces, the input's, rather than re-seating
+    /// gathering every vertex's input faces anew (bunny at 25 %: 7M instructions).
+    fn rebuild_fans(&mut self) {
+        if self.regions.is_some() && self.input_fans.is_none() {
+            self.input_fans = Some(std::mem::take(&mut self.fans));
+        }
+        self.fans
+            .rebuild(&self.topo.corner_vertex, self.topo.position.len());
     }
 
     /// Drops the dead triangles, keeping the rest in order.
@@ -1481,7 +1497,7 @@ impl Engine {
                 break Stop::TargetReached;
             }
             if !first_pass {
-                self.fans.rebuild(&self.topo.corner_vertex, n as usize);
+                self.rebuild_fans();
                 self.reclassify_unbordered();
             }
             first_pass = false;

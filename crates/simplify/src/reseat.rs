@@ -105,6 +105,8 @@ pub(crate) struct Surface<'a> {
     pub(crate) topo: &'a mut Topology,
     /// The fans of the live triangles.
     pub(crate) fans: &'a Fans,
+    /// The fans as the run started: each welded vertex's input faces, in order.
+    pub(crate) input_fans: &'a Fans,
     /// Input position of each welded vertex.
     pub(crate) origin: &'a [Vec3],
     pub(crate) flags: &'a [u8],
@@ -135,44 +137,6 @@ impl Surface<'_> {
     }
 }
 
-/// The working triangles each welded vertex had as the run started (its input faces), as
-/// one flat array (CSR), for the vertices asked for only.
-#[derive(Default)]
-struct InputStars {
-    offset: Vec<u32>,
-    triangle: Vec<u32>,
-}
-
-impl InputStars {
-    fn new(surface: &Surface<'_>, wanted: &[bool]) -> InputStars {
-        let triangles = surface.topo.source_triangle.len();
-        let corners = || {
-            (0..triangles)
-                .flat_map(|t| (0..3).map(move |k| (t, surface.input_corner(t, k) as usize)))
-                .filter(|&(_, v)| wanted[v])
-        };
-        let mut offset = vec![0u32; wanted.len() + 1];
-        for (_, v) in corners() {
-            offset[v + 1] += 1;
-        }
-        let mut start = 0;
-        for slot in &mut offset[1..] {
-            (*slot, start) = (start, start + *slot);
-        }
-        let mut triangle = vec![0u32; start as usize];
-        for (t, v) in corners() {
-            let slot = &mut offset[v + 1];
-            triangle[*slot as usize] = t as u32;
-            *slot += 1;
-        }
-        InputStars { offset, triangle }
-    }
-
-    fn of(&self, v: u32) -> &[u32] {
-        &self.triangle[self.offset[v as usize] as usize..self.offset[v as usize + 1] as usize]
-    }
-}
-
 impl Regions {
     pub(crate) fn new(topo: &Topology) -> Regions {
         let copies = (topo.corner_attribute.iter().max()).map_or(0, |&a| a as usize + 1);
@@ -198,7 +162,6 @@ impl Regions {
         let mut seats = Seats {
             regions: self,
             members,
-            input_stars: InputStars::default(),
             seat: (0..vertex_count as u32).collect(),
             triangle_mark: vec![0; surface.topo.source_triangle.len()],
             stamp: 0,
@@ -214,7 +177,6 @@ impl Regions {
             copies: Vec::new(),
         };
         let ranked = seats.ranked(&surface);
-        seats.input_stars = InputStars::new(&surface, &seats.gathered(&ranked, surface.fans));
         for v in ranked {
             seats.try_members(v, &mut surface);
         }
@@ -317,7 +279,6 @@ struct Point {
 struct Seats {
     regions: Regions,
     members: Members,
-    input_stars: InputStars,
     /// Standing vertex → the member that stands for it now.
     seat: Vec<u32>,
     /// Per working triangle: marked with the stamp of the region tried if it is a face
@@ -349,21 +310,6 @@ struct Seats {
 impl Seats {
     fn position(&self, surface: &Surface<'_>, v: u32) -> Vec3 {
         surface.origin[self.seat[v as usize] as usize]
-    }
-
-    /// The vertices whose input faces trying the regions of `ranked` reads: the members
-    /// of each and of its neighbours' regions.
-    fn gathered(&self, ranked: &[u32], fans: &Fans) -> Vec<bool> {
-        let mut wanted = vec![false; self.seat.len()];
-        for &v in ranked {
-            let ring = fans.of(v).iter().flat_map(|e| [e.next, e.prev]);
-            for r in std::iter::once(v).chain(ring) {
-                for &m in self.members.of(r) {
-                    wanted[m as usize] = true;
-                }
-            }
-        }
-        wanted
     }
 
     /// The regions to try, farthest first: those whose members lie at least
@@ -553,7 +499,7 @@ impl Seats {
             // less than marking every input face.
             faces.clear();
             for &m in self.members.of(r) {
-                faces.extend_from_slice(self.input_stars.of(m));
+                faces.extend(surface.input_fans.of(m).iter().map(|e| e.corner / 3));
             }
             faces.sort_unstable();
             faces.dedup();
@@ -672,7 +618,8 @@ impl Seats {
         if star.all(|m| Some(m) == first) {
             return true;
         }
-        let mut input = (self.input_stars.of(c).iter()).map(|&t| material[t as usize]);
+        let mut input =
+            (surface.input_fans.of(c).iter()).map(|e| material[(e.corner / 3) as usize]);
         let first = input.next();
         !input.all(|m| Some(m) == first)
     }
@@ -739,12 +686,8 @@ impl Seats {
             }
         }
         let regions = &self.regions;
-        for &t in self.input_stars.of(c) {
-            let t = t as usize;
-            let Some(k) = (0..3).find(|&k| surface.input_corner(t, k) == c) else {
-                continue;
-            };
-            let own = surface.input_copy(t, k);
+        for e in surface.input_fans.of(c) {
+            let own = surface.input_copy((e.corner / 3) as usize, (e.corner % 3) as usize);
             let mut end = own;
             while regions.copy_went_to[end as usize] != NONE {
                 end = regions.copy_went_to[end as usize];
