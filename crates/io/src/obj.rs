@@ -26,9 +26,13 @@ use meshwalk_mesh::{vertex_normals, Material, MaterialRange, RawObject, SceneBui
 use crate::{mtl, Built, Context, Diagnostic, Location};
 
 pub(crate) fn parse(bytes: &[u8], context: &mut Context) -> Built {
-    // Checked once for the whole file, which is quick; bytes that are not UTF-8 read
-    // as U+FFFD.
-    let text = String::from_utf8_lossy(bytes);
+    // Checked once for the whole file; bytes that are not UTF-8 read as U+FFFD. The
+    // strict check goes first: its ASCII fast path is several times quicker than the
+    // lossy one's (17M of the 217M instructions reading the bunny took).
+    let text = match std::str::from_utf8(bytes) {
+        Ok(text) => Cow::Borrowed(text),
+        Err(_) => String::from_utf8_lossy(bytes),
+    };
     let mut reader = ObjReader::new(context);
     for (number, line) in logical_lines(&text) {
         reader.line = number;
@@ -156,7 +160,7 @@ impl<'c, 'a> ObjReader<'c, 'a> {
             "o" | "g" => {
                 // `g a b` puts the faces in two groups; one object named by both is the
                 // closest a scene of distinct objects can come.
-                let name = rest.split_ascii_whitespace().collect::<Vec<_>>().join(" ");
+                let name = words(rest).collect::<Vec<_>>().join(" ");
                 self.current_name = (!name.is_empty()).then_some(name);
                 self.current_object = None;
             }
@@ -176,7 +180,7 @@ impl<'c, 'a> ObjReader<'c, 'a> {
         required: usize,
     ) -> Result<[f64; N], Diagnostic> {
         let mut values = [0.0; N];
-        let mut tokens = rest.split_ascii_whitespace();
+        let mut tokens = words(rest);
         for (i, value) in values.iter_mut().enumerate() {
             let Some(token) = tokens.next() else {
                 if i < required {
@@ -202,7 +206,7 @@ impl<'c, 'a> ObjReader<'c, 'a> {
         let object = self.object_for_faces();
         let mut corners = std::mem::take(&mut self.face_scratch);
         corners.clear();
-        for token in rest.split_ascii_whitespace() {
+        for token in words(rest) {
             let corner = self.corner(token)?;
             corners.push(self.vertex(object, corner));
         }
@@ -226,7 +230,7 @@ impl<'c, 'a> ObjReader<'c, 'a> {
 
     /// Parses `v`, `v/vt`, `v//vn` or `v/vt/vn`.
     fn corner(&self, token: &str) -> Result<Corner, Diagnostic> {
-        let mut parts = token.split('/');
+        let mut parts = slash_parts(token);
         let position = parts.next().unwrap_or("");
         let uv = parts.next().filter(|s| !s.is_empty());
         let normal = parts.next().filter(|s| !s.is_empty());
@@ -246,9 +250,12 @@ impl<'c, 'a> ObjReader<'c, 'a> {
 
     /// Turns a 1-based or negative (relative) OBJ index into a 0-based one.
     fn resolve(&self, token: &str, defined: usize, what: &str) -> Result<u32, Diagnostic> {
-        let index: i64 = token
-            .parse()
-            .map_err(|_| self.error(format!("`{token}` is not a {what} index")))?;
+        let index = match plain_index(token) {
+            Some(index) => index,
+            None => token
+                .parse::<i64>()
+                .map_err(|_| self.error(format!("`{token}` is not a {what} index")))?,
+        };
         let resolved = match index {
             0 => {
                 return Err(self.error(format!(
@@ -336,7 +343,7 @@ impl<'c, 'a> ObjReader<'c, 'a> {
         if self.context.assets.locate(rest).is_ok() || !rest.contains(' ') {
             self.material_library(rest);
         } else {
-            for name in rest.split_ascii_whitespace() {
+            for name in words(rest) {
                 self.material_library(name);
             }
         }
@@ -366,6 +373,63 @@ impl<'c, 'a> ObjReader<'c, 'a> {
         self.builder.objects = self.objects.into_iter().map(finish_object).collect();
         self.builder
     }
+}
+
+/// `s` split at ASCII whitespace, as `str::split_ascii_whitespace` splits it, but
+/// scanning bytes: std's decodes chars through a filtered split. Cutting at ASCII bytes
+/// keeps every token valid UTF-8 (no multi-byte sequence contains one). With
+/// [`slash_parts`], [`plain_index`] and the strict UTF-8 check, reading the bunny went
+/// from 217M to 168M instructions.
+fn words(s: &str) -> impl Iterator<Item = &str> {
+    let bytes = s.as_bytes();
+    let mut at = 0;
+    std::iter::from_fn(move || {
+        while at < bytes.len() && bytes[at].is_ascii_whitespace() {
+            at += 1;
+        }
+        let start = at;
+        while at < bytes.len() && !bytes[at].is_ascii_whitespace() {
+            at += 1;
+        }
+        (start < at).then(|| &s[start..at])
+    })
+}
+
+/// `token` split at '/', as `str::split('/')` splits it, scanning bytes: std's searches
+/// each piece with memchr, which costs more on corners a few bytes long than the search.
+fn slash_parts(token: &str) -> impl Iterator<Item = &str> {
+    let mut rest = Some(token);
+    std::iter::from_fn(move || {
+        let piece = rest?;
+        match piece.bytes().position(|b| b == b'/') {
+            Some(slash) => {
+                rest = Some(&piece[slash + 1..]);
+                Some(&piece[..slash])
+            }
+            None => {
+                rest = None;
+                Some(piece)
+            }
+        }
+    })
+}
+
+/// The value of an index written as plain digits (what nearly every face corner is),
+/// without std's general integer parsing; `None` for anything else (a sign, a
+/// non-digit, more digits than certainly fit), which that parsing then reads or refuses.
+fn plain_index(token: &str) -> Option<i64> {
+    if token.is_empty() || token.len() > 18 {
+        return None;
+    }
+    let mut index = 0;
+    for &byte in token.as_bytes() {
+        let digit = byte.wrapping_sub(b'0');
+        if digit > 9 {
+            return None;
+        }
+        index = 10 * index + i64::from(digit);
+    }
+    Some(index)
 }
 
 fn file_stem(context: &Context) -> String {

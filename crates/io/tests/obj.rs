@@ -416,6 +416,30 @@ fn huge_index_is_rejected_not_allocated() {
     );
 }
 
+/// Indices are read as Rust reads an `i64`: a plus sign and leading zeros are fine, and
+/// an index of 18 or 19 digits is a number (out of range), not garbage.
+#[test]
+fn index_spellings_read_as_integers() {
+    let triangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    let loaded = parse(&format!("{triangle}f +1 0002 -1\n")).expect("loads");
+    assert_eq!(loaded.scene.objects[0].mesh.indices, [0, 1, 2]);
+    for index in ["123456789012345678", "1234567890123456789"] {
+        assert_eq!(
+            error(&format!("{triangle}f 1 2 {index}\n")),
+            format!("test.obj:4: vertex index {index} is out of range: 3 defined so far")
+        );
+    }
+    // No-break space is not ASCII whitespace: it stays part of the token.
+    assert_eq!(
+        error(&format!("{triangle}f 1 2 \u{a0}3\n")),
+        "test.obj:4: `\u{a0}3` is not a vertex index"
+    );
+    assert_eq!(
+        error(&format!("{triangle}f 1/ 2/x 3\n")),
+        "test.obj:4: `x` is not a texture coordinate index"
+    );
+}
+
 #[test]
 fn non_finite_coordinates_are_rejected() {
     assert_eq!(
