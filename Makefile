@@ -6,7 +6,7 @@ FUZZ_SECONDS ?= 600
 FUZZ_TARGETS := obj tds gltf ply
 VALIDATOR := tools/gltf-validator
 
-.PHONY: demo test lint unit-tests web-tests viewer chromium toolchain validator bench fuzz fuzz-tools clean
+.PHONY: demo test lint unit-tests web-tests viewer chromium toolchain validator open3d-libs bench fuzz fuzz-tools clean
 
 ## demo: build the CLI and the viewer, then build the generated campus and serve it on
 ## http://127.0.0.1:8080 (Ctrl-C stops).
@@ -56,12 +56,22 @@ $(VALIDATOR)/node_modules/.package-lock.json: $(VALIDATOR)/package-lock.json
 ## bench: the benchmarks, each against its named peer in the same run (not part of test).
 ## Open3D's decimations come first (tools/open3d-peer, a Python venv); without them (no
 ## python3-venv, no registry) the simplifier's bench runs and leaves its Open3D columns empty.
-bench: toolchain
+bench: toolchain open3d-libs
 	tools/open3d-peer/run.sh || { rm -f target/open3d-peer/timings.json; \
 		echo "bench: Open3D skipped (tools/open3d-peer/run.sh failed, see above)"; }
 	$(CARGO) bench -p meshwalk-simplify --bench versus_meshopt
 	$(CARGO) bench -p meshwalk-spatial --bench spatial
 	$(CARGO) bench -p meshwalk-campus --bench generate
+
+# The system libraries Open3D's wheel loads (libusb was the one a fresh machine lacked);
+# installing them may fail without root or a registry, and the bench then goes on
+# without Open3D, as above.
+OPEN3D_LIBS := libGL.so.1 libEGL.so.1 libX11.so.6 libusb-1.0.so.0 libudev.so.1
+open3d-libs:
+	@missing=0; for lib in $(OPEN3D_LIBS); do ldconfig -p | grep -q "$$lib" || missing=1; done; \
+	[ $$missing = 0 ] || { apt-get update && apt-get install -y --no-install-recommends \
+		libgl1 libegl1 libx11-6 libusb-1.0-0 libudev1; } || \
+		echo "bench: could not install Open3D's system libraries"
 
 ## fuzz: run each loader's fuzz target for FUZZ_SECONDS (needs a nightly toolchain).
 fuzz: $(addprefix fuzz-,$(FUZZ_TARGETS))
