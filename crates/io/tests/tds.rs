@@ -875,7 +875,9 @@ fn deeply_nested_chunks_are_skipped_without_recursion() {
 fn a_vertex_where_thousands_of_smoothing_masks_meet_stays_fast() {
     // The largest fan a 3DS mesh holds: 65,533 faces around one apex, every face with its
     // own mask. Blending each with all that share a bit would take 4·10⁹ mask tests,
-    // minutes; the bound below is loose so a busy machine does not fail it.
+    // minutes. The bounded blending took 1.2 s in a debug build on a shared host having
+    // a slow day, failing a bound of 1 s: the bound below only catches a return to the
+    // quadratic work, which the warning checked after it rules out more exactly.
     let faces_count = 65_533u16;
     let ring = (0..=faces_count).map(|i| {
         let angle = f32::from(i) * std::f32::consts::TAU / f32::from(faces_count);
@@ -890,7 +892,7 @@ fn a_vertex_where_thousands_of_smoothing_masks_meet_stays_fast() {
     let started = Instant::now();
     let loaded = loads(&bytes);
     assert!(
-        started.elapsed() < Duration::from_secs(1),
+        started.elapsed() < Duration::from_secs(10),
         "{:?}",
         started.elapsed()
     );
