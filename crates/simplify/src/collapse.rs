@@ -1415,11 +1415,13 @@ impl Engine {
     /// `crate::reseat`), before [`Engine::compact`]: working triangle t is still input
     /// face t.
     fn reseat(&mut self, input_indices: &[u32]) {
-        self.rebuild_fans();
-        let (Some(regions), Some(input_fans)) = (self.regions.take(), self.input_fans.take())
-        else {
+        let Some(regions) = self.regions.take() else {
             return;
         };
+        // A run of one pass has not rebuilt its fans: they are still the input's.
+        let input_fans = (self.input_fans.take()).unwrap_or_else(|| std::mem::take(&mut self.fans));
+        self.fans
+            .rebuild(&self.topo.corner_vertex, self.topo.position.len());
         regions.reseat(Surface {
             topo: &mut self.topo,
             fans: &self.fans,
