@@ -20,6 +20,7 @@
 //! ```
 
 mod assets;
+mod decimal;
 mod diagnostic;
 mod gltf;
 mod mtl;

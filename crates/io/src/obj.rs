@@ -15,7 +15,6 @@
 //! the spec does not allow it and resolving it would need a second pass.
 
 use std::borrow::Cow;
-use std::collections::hash_map::Entry;
 use std::collections::HashMap;
 
 use ahash::AHashMap;
@@ -23,6 +22,7 @@ use ahash::AHashMap;
 use meshwalk_geom::{DVec3, Vec2, Vec3};
 use meshwalk_mesh::{vertex_normals, Material, MaterialRange, RawObject, SceneBuilder};
 
+use crate::decimal::parse_f64;
 use crate::{mtl, Built, Context, Diagnostic, Location};
 
 pub(crate) fn parse(bytes: &[u8], context: &mut Context) -> Built {
@@ -93,10 +93,18 @@ impl ObjectBuild {
     }
 }
 
+/// `ObjReader::position_vertex`'s user for a position no plain corner used yet.
+const NO_OBJECT: u32 = u32::MAX;
+
 struct ObjReader<'c, 'a> {
     context: &'c mut Context<'a>,
     line: usize,
     positions: Vec<DVec3>,
+    /// For each position, the object whose plain corner (`f 1 2 3`: no UV, no normal)
+    /// used it last and that corner's vertex there: looked up before the object's
+    /// corner map, which it caches. Most files' corners are plain, a position's corners
+    /// come from one object, and hashing every corner had cost a sixth of reading one.
+    position_vertex: Vec<(u32, u32)>,
     uvs: Vec<Vec2>,
     /// Unit normals; a zero vector marks a `vn 0 0 0`, replaced by a computed normal.
     normals: Vec<Vec3>,
@@ -118,6 +126,7 @@ impl<'c, 'a> ObjReader<'c, 'a> {
             context,
             line: 0,
             positions: Vec::new(),
+            position_vertex: Vec::new(),
             uvs: Vec::new(),
             normals: Vec::new(),
             builder: SceneBuilder::default(),
@@ -145,6 +154,7 @@ impl<'c, 'a> ObjReader<'c, 'a> {
             "v" => {
                 let [x, y, z] = self.numbers::<3>("v", rest, 3)?;
                 self.positions.push(DVec3::new(x, y, z));
+                self.position_vertex.push((NO_OBJECT, 0));
             }
             "vt" => {
                 let [u, v] = self.numbers::<2>("vt", rest, 1)?;
@@ -188,9 +198,8 @@ impl<'c, 'a> ObjReader<'c, 'a> {
                 }
                 break;
             };
-            *value = token
-                .parse::<f64>()
-                .map_err(|_| self.error(format!("`{token}` is not a number")))?;
+            *value =
+                parse_f64(token).map_err(|_| self.error(format!("`{token}` is not a number")))?;
             if !value.is_finite() {
                 return Err(self.error(format!("`{token}` is not a finite number")));
             }
@@ -274,13 +283,24 @@ impl<'c, 'a> ObjReader<'c, 'a> {
     }
 
     fn vertex(&mut self, object: usize, corner: Corner) -> u32 {
-        let build = &mut self.objects[object];
-        let vertex = build.object.positions.len() as u32;
-        match build.corners.entry(corner) {
-            Entry::Occupied(known) => return *known.get(),
-            Entry::Vacant(slot) => {
-                slot.insert(vertex);
+        // The object as `position_vertex` records it, if the corner is plain.
+        let plain_user = (u32::try_from(object).ok())
+            .filter(|&user| user != NO_OBJECT && corner.uv.is_none() && corner.normal.is_none());
+        let slot = corner.position as usize;
+        if let Some(user) = plain_user {
+            let (last_user, vertex) = self.position_vertex[slot];
+            if last_user == user {
+                return vertex;
             }
+        }
+        let build = &mut self.objects[object];
+        let fresh = build.object.positions.len() as u32;
+        let vertex = *build.corners.entry(corner).or_insert(fresh);
+        if let Some(user) = plain_user {
+            self.position_vertex[slot] = (user, vertex);
+        }
+        if vertex != fresh {
+            return vertex;
         }
         build
             .object

@@ -271,6 +271,10 @@ fn quads_polygons_groups_and_relative_indices() {
     assert_eq!(scene.objects[0].mesh.triangle_count(), 3);
     assert_eq!(scene.objects[1].mesh.triangle_count(), 3);
     assert_eq!(scene.objects[0].mesh.indices[..6], [0, 1, 2, 0, 2, 3]);
+    // Back in the square after the roof used the same positions: its own vertices again.
+    assert_eq!(scene.objects[0].mesh.indices[6..], [0, 2, 3]);
+    assert_eq!(scene.objects[0].mesh.vertex_count(), 4);
+    assert_eq!(scene.objects[1].mesh.vertex_count(), 5);
 }
 
 #[test]
