@@ -182,6 +182,29 @@ export async function longPress(cdp: CDPSession, at: [number, number], ms = 800)
   await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
 }
 
+/**
+ * A quick mouse drag with the left button, `from` → `to` in `steps` moves 16 ms apart.
+ * The events go out together and carry their own timestamps: sent one by one, each
+ * waits for the renderer to take the last, and with software GL on a loaded machine
+ * (frames of 400 ms) the first move came 1.2 s after the press, which the viewer rightly
+ * read as a long press.
+ */
+export async function mouseDrag(cdp: CDPSession, from: [number, number], to: [number, number], steps = 8): Promise<void> {
+  const start = Date.now() / 1000;
+  const at = (i: number) => ({
+    x: from[0] + ((to[0] - from[0]) * i) / steps,
+    y: from[1] + ((to[1] - from[1]) * i) / steps,
+    timestamp: start + 0.016 * i,
+  });
+  const button = 'left' as const;
+  const events = [
+    { type: 'mousePressed' as const, ...at(0), button, buttons: 1, clickCount: 1 },
+    ...Array.from({ length: steps }, (_, i) => ({ type: 'mouseMoved' as const, ...at(i + 1), button, buttons: 1 })),
+    { type: 'mouseReleased' as const, ...at(steps), button, buttons: 0, clickCount: 1 },
+  ];
+  await Promise.all(events.map((event) => cdp.send('Input.dispatchMouseEvent', event)));
+}
+
 export async function tap(cdp: CDPSession, at: [number, number]): Promise<void> {
   await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: [{ x: at[0], y: at[1], id: 1 }] });
   await sleep(50);

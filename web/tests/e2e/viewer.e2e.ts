@@ -12,6 +12,7 @@ import {
   buildSite,
   launchPhone,
   longPress,
+  mouseDrag,
   openViewer,
   screenshotVariance,
   serve,
@@ -209,10 +210,7 @@ describe('phone viewer', () => {
       // A mouse drag turns the view and does not walk.
       const h0 = await desktop.page.evaluate(() => window.meshwalk!.heading);
       const p0 = await desktop.page.evaluate(() => window.meshwalk!.position as V3);
-      await desktop.page.mouse.move(cx, cy);
-      await desktop.page.mouse.down();
-      await desktop.page.mouse.move(cx + 200, cy, { steps: 8 });
-      await desktop.page.mouse.up();
+      await mouseDrag(desktop.cdp, [cx, cy], [cx + 200, cy]);
       await desktop.page.waitForFunction((h) => Math.abs(window.meshwalk!.heading - h) > 1, h0, { timeout: 5000 });
       const p1 = await desktop.page.evaluate(() => window.meshwalk!.position as V3);
       expect(Math.hypot(p1[0] - p0[0], p1[2] - p0[2])).toBeLessThan(0.01);
