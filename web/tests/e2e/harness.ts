@@ -153,7 +153,28 @@ export async function openViewer(phone: Phone, url: string, query = ''): Promise
 
 const sleep = (ms: number) => new Promise((r) => setTimeout(r, ms));
 
-/** One finger: down at `from`, through `steps` moves to `to` over `ms`, held `holdMs`, up. */
+/** A touch event as CDP takes it, at `timestamp` (seconds since the epoch). */
+type TouchEvent = {
+  type: 'touchStart' | 'touchMove' | 'touchEnd';
+  touchPoints: { x: number; y: number; id: number }[];
+  timestamp: number;
+};
+
+/**
+ * Sends `events` together; each carries its own timestamp. Sent one by one, each waits
+ * for the renderer to take the last, and with software GL on a loaded machine (frames of
+ * 400 ms) a swipe's first move came more than 500 ms after its start, which the viewer
+ * rightly reads as a long press (see `mouseDrag`).
+ */
+async function sendTouches(cdp: CDPSession, events: TouchEvent[]): Promise<void> {
+  await Promise.all(events.map((event) => cdp.send('Input.dispatchTouchEvent', event)));
+}
+
+/**
+ * One finger: down at `from`, through `steps` moves 30 ms apart to `to` (the moves take
+ * `ms`), held `holdMs`, up. The press and the moves go out at once with their timestamps;
+ * the release is sent once `ms` and `holdMs` have passed, so that the walk lasts as long.
+ */
 export async function swipe(
   cdp: CDPSession,
   from: [number, number],
@@ -162,17 +183,16 @@ export async function swipe(
   holdMs = 0,
 ): Promise<void> {
   const steps = Math.max(2, Math.round(ms / 30));
-  await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: [{ x: from[0], y: from[1], id: 1 }] });
-  for (let i = 1; i <= steps; i++) {
-    const t = i / steps;
-    await sleep(ms / steps);
-    await cdp.send('Input.dispatchTouchEvent', {
-      type: 'touchMove',
-      touchPoints: [{ x: from[0] + (to[0] - from[0]) * t, y: from[1] + (to[1] - from[1]) * t, id: 1 }],
-    });
-  }
-  if (holdMs > 0) await sleep(holdMs);
-  await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+  const start = Date.now() / 1000;
+  const point = (t: number) => [{ x: from[0] + (to[0] - from[0]) * t, y: from[1] + (to[1] - from[1]) * t, id: 1 }];
+  const moves = Array.from({ length: steps }, (_, i) => ({
+    type: 'touchMove' as const,
+    touchPoints: point((i + 1) / steps),
+    timestamp: start + (ms / 1000) * ((i + 1) / steps),
+  }));
+  await sendTouches(cdp, [{ type: 'touchStart', touchPoints: point(0), timestamp: start }, ...moves]);
+  await sleep(Math.max(0, start * 1000 + ms + holdMs - Date.now()));
+  await sendTouches(cdp, [{ type: 'touchEnd', touchPoints: [], timestamp: Date.now() / 1000 }]);
 }
 
 /** One finger held still at `at` for `ms`. */
@@ -205,10 +225,13 @@ export async function mouseDrag(cdp: CDPSession, from: [number, number], to: [nu
   await Promise.all(events.map((event) => cdp.send('Input.dispatchMouseEvent', event)));
 }
 
+/** A 50 ms touch at `at`, press and release sent together (see `sendTouches`). */
 export async function tap(cdp: CDPSession, at: [number, number]): Promise<void> {
-  await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: [{ x: at[0], y: at[1], id: 1 }] });
-  await sleep(50);
-  await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+  const start = Date.now() / 1000;
+  await sendTouches(cdp, [
+    { type: 'touchStart', touchPoints: [{ x: at[0], y: at[1], id: 1 }], timestamp: start },
+    { type: 'touchEnd', touchPoints: [], timestamp: start + 0.05 },
+  ]);
 }
 
 /** Standard deviation of the screenshot's luminance (0..255), computed in the page. */
