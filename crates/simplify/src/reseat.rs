@@ -22,7 +22,9 @@
 //! - input → result: the members of v's region and of its neighbours' regions, and 12
 //!   points on each input face of v's members, against the result; only v's star moves,
 //!   so each point's distance to the rest is worked out once, and only as far as a
-//!   candidate needs it;
+//!   candidate needs it; and an input face whose corners all lie near one face of the
+//!   star has none of its points measured, since the distance to a triangle is convex
+//!   (spot at 10 %: 44.2M → 40.2M instructions for the whole run, outputs the same);
 //! - result → input: 12 points on each face of v's star against the input faces of those
 //!   members.
 //!
@@ -60,6 +62,13 @@ const TRIED_SHARE: f32 = 0.7;
 /// A member replaces the kept vertex only if it lowers the region's distance by more
 /// than this fraction: rounding is no reason to move.
 const GAIN: f32 = 1e-3;
+
+/// How much nearer (a fraction of the bbox diagonal) than the farthest distance so far
+/// an input face's corners must lie to one star face for its samples to go unmeasured
+/// (see [`Seats::near_one_face`]): 16 f32 ulps of the largest coordinate (±0.5 once
+/// normalised), several times the rounding of a sample's position and of its distance,
+/// so that skipping them changes no result.
+const CORNER_MARGIN: f32 = 1e-6;
 
 /// Input faces this much farther (a fraction of the bbox diagonal) from a face's centroid
 /// than the nearest one are tied with it for nearest: rounding, not geometry.
@@ -169,6 +178,7 @@ impl Regions {
             reach: Aabb::EMPTY,
             sample_hint: Vec::new(),
             points: Vec::new(),
+            sampled: Vec::new(),
             fixed_faces: Vec::new(),
             input_triangles: Vec::new(),
             input_bounds: Vec::new(),
@@ -275,6 +285,18 @@ struct Point {
     hint: u32,
 }
 
+/// The points sampled on one input face of the region tried: `points[start..end]`
+/// (those [`Seats::add_point`] kept).
+#[derive(Clone, Copy)]
+struct SampledFace {
+    face: Triangle,
+    start: u32,
+    end: u32,
+    /// The star face last found to hold the whole face near (see
+    /// [`Seats::near_one_face`]).
+    hint: u32,
+}
+
 /// The search for each tried region's best member, with its scratch.
 struct Seats {
     regions: Regions,
@@ -291,8 +313,10 @@ struct Seats {
     reach: Aabb,
     /// The point that refused the last candidate (see [`Seats::distance`]).
     witness: usize,
-    /// The input points measured (see [`Point`]).
+    /// The input points measured (see [`Point`]): the regions' members, then the
+    /// samples of the input faces of v's members, face by face (`sampled`).
     points: Vec<Point>,
+    sampled: Vec<SampledFace>,
     /// The faces of the 2-ring other than v's star, and the input faces of the members
     /// gathered (grouped by region, see [`StarFace::near`]).
     fixed_faces: Vec<(Triangle, Aabb)>,
@@ -451,6 +475,7 @@ impl Seats {
         }
         self.fixed_faces.clear();
         self.points.clear();
+        self.sampled.clear();
         self.input_triangles.clear();
         self.input_bounds.clear();
         // Star faces are marked s, the 2-ring's others s + 1.
@@ -515,8 +540,18 @@ impl Seats {
                 if r == v {
                     let near =
                         [0, 1, 2].map(|k| self.members.region[surface.input_corner(t, k) as usize]);
+                    let start = self.points.len() as u32;
                     for [s0, s1, s2] in SAMPLES {
                         self.add_point(surface, face.a * s0 + face.b * s1 + face.c * s2, near);
+                    }
+                    let end = self.points.len() as u32;
+                    if end > start {
+                        (self.sampled).push(SampledFace {
+                            face,
+                            start,
+                            end,
+                            hint: 0,
+                        });
                     }
                 }
             }
@@ -712,37 +747,31 @@ impl Seats {
         // The point that refused the last candidate goes first: it is likely to refuse
         // this one too, before the others are measured.
         let witness = self.witness;
-        for i in std::iter::once(witness).chain((0..self.points.len()).filter(|&i| i != witness)) {
-            let Some(point) = self.points.get(i) else {
-                continue;
-            };
-            // What is known of the rest of the result bounds its distance already.
-            if point.fixed <= farthest {
-                continue;
-            }
-            let (at, hint) = (point.at, point.hint as usize);
-            // The star face that was nearest for the last candidate first.
-            let mut nearest = f32::INFINITY;
-            let count = self.moved.len();
-            for k in (hint..count).chain(0..hint.min(count)) {
-                let d = distance2(&self.moved[k], at);
-                if d < nearest {
-                    nearest = d;
-                    self.points[i].hint = k as u32;
-                }
-                // A point nearer than the farthest so far changes nothing.
-                if nearest <= farthest {
-                    break;
+        let members = self
+            .sampled
+            .first()
+            .map_or(self.points.len(), |f| f.start as usize);
+        for i in std::iter::once(witness).chain((0..members).filter(|&i| i != witness)) {
+            if i < self.points.len() {
+                farthest = self.farther(surface, i, farthest);
+                if farthest >= bound {
+                    self.witness = i;
+                    return None;
                 }
             }
-            if nearest <= farthest {
+        }
+        for f in 0..self.sampled.len() {
+            if self.near_one_face(f, farthest) {
+                debug_assert!(self.samples_within(f, farthest));
                 continue;
             }
-            nearest = nearest.min(self.off_star_distance(surface, i, farthest));
-            farthest = farthest.max(nearest);
-            if farthest >= bound {
-                self.witness = i;
-                return None;
+            let SampledFace { start, end, .. } = self.sampled[f];
+            for i in (start as usize..end as usize).filter(|&i| i != witness) {
+                farthest = self.farther(surface, i, farthest);
+                if farthest >= bound {
+                    self.witness = i;
+                    return None;
+                }
             }
         }
         for (f, (face, star)) in self.moved.iter().zip(&self.star).enumerate() {
@@ -780,6 +809,69 @@ impl Seats {
             }
         }
         Some(farthest)
+    }
+
+    /// The larger of `farthest` and point i's squared distance to the result with v's
+    /// star moved (`moved`): exact where it is larger.
+    fn farther(&mut self, surface: &Surface<'_>, i: usize, farthest: f32) -> f32 {
+        let point = self.points[i];
+        // What is known of the rest of the result bounds its distance already.
+        if point.fixed <= farthest {
+            return farthest;
+        }
+        let (at, hint) = (point.at, point.hint as usize);
+        // The star face that was nearest for the last candidate first.
+        let mut nearest = f32::INFINITY;
+        let count = self.moved.len();
+        for k in (hint..count).chain(0..hint.min(count)) {
+            let d = distance2(&self.moved[k], at);
+            if d < nearest {
+                nearest = d;
+                self.points[i].hint = k as u32;
+            }
+            // A point nearer than the farthest so far changes nothing.
+            if nearest <= farthest {
+                return farthest;
+            }
+        }
+        nearest = nearest.min(self.off_star_distance(surface, i, farthest));
+        farthest.max(nearest)
+    }
+
+    /// Whether one face of the moved star lies within `farthest` of every point of
+    /// sampled input face f, so that none of its samples can be farther: the distance to
+    /// a triangle is convex, so over the input face it is largest at a corner. (With a
+    /// margin of [`CORNER_MARGIN`], for the rounding of the samples and of their
+    /// distances.)
+    fn near_one_face(&mut self, f: usize, farthest: f32) -> bool {
+        let reach = farthest.sqrt() - CORNER_MARGIN;
+        if reach <= 0.0 {
+            return false;
+        }
+        let reach2 = reach * reach;
+        let SampledFace { face, hint, .. } = self.sampled[f];
+        let count = self.moved.len() as u32;
+        let hint = hint.min(count);
+        for k in (hint..count).chain(0..hint) {
+            let star_face = &self.moved[k as usize];
+            if [face.a, face.b, face.c]
+                .into_iter()
+                .all(|corner| distance2(star_face, corner) <= reach2)
+            {
+                self.sampled[f].hint = k;
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Whether every sample of sampled input face f lies within `farthest` of the moved
+    /// star: what [`Seats::near_one_face`] promises.
+    fn samples_within(&self, f: usize, farthest: f32) -> bool {
+        let SampledFace { start, end, .. } = self.sampled[f];
+        self.points[start as usize..end as usize]
+            .iter()
+            .all(|point| (self.moved.iter()).any(|face| distance2(face, point.at) <= farthest))
     }
 }
 
