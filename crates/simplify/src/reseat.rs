@@ -43,7 +43,7 @@
 //! stream must rebuild them exactly; full collapses (optimal placement) already place
 //! their vertices by the quadric.
 
-use meshwalk_geom::{Aabb, Triangle, Vec3};
+use meshwalk_geom::{closest_point_on_triangle, Aabb, Triangle, Vec3};
 
 use crate::classify::LOCKED;
 use crate::collapse::{moved_face, turns_away};
@@ -66,8 +66,8 @@ const GAIN: f32 = 1e-3;
 /// How much nearer (a fraction of the bbox diagonal) than the farthest distance so far
 /// an input face's corners must lie to one star face for its samples to go unmeasured
 /// (see [`Seats::near_one_face`]): 16 f32 ulps of the largest coordinate (±0.5 once
-/// normalised), several times the rounding of a sample's position and of its distance,
-/// so that skipping them changes no result.
+/// normalised), several times the rounding of a sample's position and of its distance
+/// to a well-shaped face (not to a sliver: see [`Seats::convex_over`]).
 const CORNER_MARGIN: f32 = 1e-6;
 
 /// Input faces this much farther (a fraction of the bbox diagonal) from a face's centroid
@@ -762,7 +762,7 @@ impl Seats {
         }
         for f in 0..self.sampled.len() {
             if self.near_one_face(f, farthest) {
-                debug_assert!(self.samples_within(f, farthest));
+                debug_assert!(self.convex_over(f));
                 continue;
             }
             let SampledFace { start, end, .. } = self.sampled[f];
@@ -865,13 +865,33 @@ impl Seats {
         false
     }
 
-    /// Whether every sample of sampled input face f lies within `farthest` of the moved
-    /// star: what [`Seats::near_one_face`] promises.
-    fn samples_within(&self, f: usize, farthest: f32) -> bool {
-        let SampledFace { start, end, .. } = self.sampled[f];
+    /// Whether no sample of sampled input face f lies farther from the star face that
+    /// [`Seats::near_one_face`] found for it than the face's farthest corner does, in
+    /// f64: what the skip rests on. (In f32 the distance to a sliver can be off by far
+    /// more than the margin — 3e-4 of the diagonal for a point on a wall of the demo
+    /// campus — so a skipped sample's f32 distance may exceed its corners'; skipping
+    /// then drops that rounding. The shared models' and the demo campus's outputs are
+    /// the same with and without the skip.)
+    fn convex_over(&self, f: usize) -> bool {
+        let SampledFace {
+            face,
+            start,
+            end,
+            hint,
+        } = self.sampled[f];
+        let star = &self.moved[hint as usize];
+        let distance = |p: Vec3| {
+            let p = p.as_dvec3();
+            let (a, b, c) = (star.a.as_dvec3(), star.b.as_dvec3(), star.c.as_dvec3());
+            closest_point_on_triangle(a, b, c, p).distance_squared(p)
+        };
+        let corners = [face.a, face.b, face.c].map(distance);
+        // The samples' own f32 rounding puts them that far off the input face.
+        let reach =
+            (corners.into_iter().fold(0.0, f64::max).sqrt() + f64::from(CORNER_MARGIN)).powi(2);
         self.points[start as usize..end as usize]
             .iter()
-            .all(|point| (self.moved.iter()).any(|face| distance2(face, point.at) <= farthest))
+            .all(|point| distance(point.at) <= reach)
     }
 }
 
