@@ -128,6 +128,7 @@ export class Viewer {
     this.scene.add(this.highlight);
     this.gestures = new GestureTracker({
       longPress: (x, y) => this.pickAt(x, y),
+      longPressRetracted: () => this.closeLabel(),
       tap: () => this.closeLabel(),
     });
     this.bindInput(canvas);
@@ -532,8 +533,10 @@ export class Viewer {
       setTimeout(() => g.tick(performance.now()), g.config.longPressMs + 20);
     });
     canvas.addEventListener('pointermove', (e) => {
-      // Coalesced events would give finer drags; the last position is all we need.
-      g.move(e.pointerId, e.clientX, e.clientY, e.timeStamp);
+      // Every move the event stands for, in order: after a busy frame the first of them
+      // tells, by its timestamp, whether the finger left before the long press was due.
+      const moves = e.getCoalescedEvents?.() ?? [];
+      for (const m of moves.length > 0 ? moves : [e]) g.move(e.pointerId, m.clientX, m.clientY, m.timeStamp);
     });
     const end = (e: PointerEvent): void => g.up(e.pointerId, e.clientX, e.clientY, e.timeStamp);
     canvas.addEventListener('pointerup', end);

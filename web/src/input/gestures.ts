@@ -12,6 +12,11 @@
 // walking. Two fingers moving up or down look down or up. A mouse drag looks around
 // (yaw and pitch); a mouse never walks (keys do). Moving farther than the slop
 // from the first contact cancels a long press: a long press needs the finger still.
+//
+// Events are judged by their timestamps, not by when they arrive: a page busy past the
+// long-press time (a frame that uploads geometry, on a slow phone) can tick first and
+// deliver the moves, the release or a second finger that came before it afterwards.
+// Those retract the long press: the gesture was a swipe, a tap or a look after all.
 
 export type PointerKind = 'touch' | 'mouse' | 'pen';
 
@@ -43,6 +48,8 @@ export type GestureState = 'idle' | 'pending' | 'drag' | 'held' | 'look' | 'rest
 
 export interface GestureListener {
   longPress(x: number, y: number): void;
+  /** The last long press was not one: an event delivered late shows the finger moved or lifted in time. */
+  longPressRetracted(): void;
   tap(x: number, y: number): void;
 }
 
@@ -92,6 +99,7 @@ export class GestureTracker {
       this.walk = 0;
       return;
     }
+    if (this.premature(t)) this.listener.longPressRetracted();
     if (this.state === 'pending' || this.state === 'drag' || this.state === 'held') {
       this.state = 'look';
       this.walk = 0;
@@ -114,6 +122,13 @@ export class GestureTracker {
           this.dragTo(x, y);
         }
         return;
+      case 'held':
+        if (this.premature(t) && Math.hypot(x - this.startX, y - this.startY) > this.config.slopPx) {
+          this.listener.longPressRetracted();
+          this.state = 'drag';
+          this.dragTo(x, y);
+        }
+        return;
       case 'drag':
         this.dragTo(x, y);
         return;
@@ -132,6 +147,10 @@ export class GestureTracker {
     const i = this.find(id);
     if (i < 0) return;
     this.contacts.splice(i, 1);
+    if (this.contacts.length === 0 && this.premature(t)) {
+      this.listener.longPressRetracted();
+      this.state = 'pending';
+    }
     if (this.state === 'pending' && this.contacts.length === 0) {
       this.tick(t);
       if (this.state === 'pending' && t - this.startT <= this.config.tapMaxMs) this.listener.tap(x, y);
@@ -151,7 +170,10 @@ export class GestureTracker {
   cancel(id: number, t: number): void {
     const i = this.find(id);
     if (i < 0) return;
-    if (this.contacts.length === 1) this.tick(t);
+    if (this.contacts.length === 1) {
+      if (this.premature(t)) this.listener.longPressRetracted();
+      this.tick(t);
+    }
     this.contacts.splice(i, 1);
     this.walk = 0;
     this.state = this.contacts.length === 0 ? 'idle' : 'rest';
@@ -171,6 +193,11 @@ export class GestureTracker {
       this.walk = 0;
       this.listener.longPress(this.startX, this.startY);
     }
+  }
+
+  /** Whether a long press has fired that an event at time `t`, before it was due, shows premature. */
+  private premature(t: number): boolean {
+    return this.state === 'held' && t - this.startT < this.config.longPressMs;
   }
 
   /** Returns and clears the accumulated turn and pitch into `out`. */

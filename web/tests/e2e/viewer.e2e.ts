@@ -118,6 +118,36 @@ describe('phone viewer', () => {
     expect(await phone.page.locator('#label').isVisible()).toBe(false);
   });
 
+  it('a swipe begun just before the page stalls for a second is a swipe, not a long press', async () => {
+    // Facing the Library, so that a long press taken by mistake would name it.
+    await phone.page.evaluate(() => window.meshwalk!.setPosition(10, 0, { headingDeg: 270 }));
+    await sleep(300);
+    const before = await position();
+    // The press is handled, then the page is busy for a second (a slow phone uploading
+    // geometry) while the finger swipes up for 900 ms, a move every 30 ms. The moves
+    // reach the page afterwards as one coalesced event stamped with the last move's
+    // time, past the long-press time: read alone, it says the finger was still until
+    // then (the long press fired, and named the Library, before the viewer read the
+    // coalesced moves).
+    await phone.page.evaluate(() => {
+      const canvas = document.querySelector('canvas')!;
+      canvas.addEventListener(
+        'pointerdown',
+        () => {
+          const end = performance.now() + 1000;
+          while (performance.now() < end);
+        },
+        { once: true },
+      );
+    });
+    await swipe(phone.cdp, CENTER, [CENTER[0], CENTER[1] - 250], 900, 600);
+    await sleep(300);
+    expect(await phone.page.evaluate(() => window.meshwalk!.label)).toBe(null);
+    const after = await position();
+    // Heading 270 faces −x: forward is −x.
+    expect(before[0] - after[0]).toBeGreaterThan(0.3);
+  }, 20_000);
+
   it('"Locate me" at a known point of the campus puts the walker there', async () => {
     const target = { x: 15, z: 12 };
     await phone.context.setGeolocation({ ...latLonOf(target.x, target.z), accuracy: 5 });

@@ -5,6 +5,7 @@ function tracker() {
   const events: string[] = [];
   const g = new GestureTracker({
     longPress: (x, y) => events.push(`long ${x},${y}`),
+    longPressRetracted: () => events.push('retracted'),
     tap: (x, y) => events.push(`tap ${x},${y}`),
   });
   return { g, events };
@@ -36,6 +37,54 @@ describe('gesture state machine', () => {
     expect(g.state).toBe('drag');
     g.tick(800);
     expect(events).toEqual([]);
+  });
+
+  it('a move made before 500 ms but delivered after the long press fired retracts it and walks', () => {
+    const { g, events } = tracker();
+    g.down(1, 200, 600, 0, 'touch');
+    g.tick(1000); // a busy page: its frame ticks before the moves it held back
+    expect(events).toEqual(['long 200,600']);
+    g.move(1, 200, 590, 30); // within the slop: the press may still stand
+    expect(g.state).toBe('held');
+    g.move(1, 200, 500, 60);
+    expect(events).toEqual(['long 200,600', 'retracted']);
+    expect(g.state).toBe('drag');
+    expect(g.walk).toBeGreaterThan(0);
+    g.move(1, 200, 400, 90);
+    expect(g.walk).toBe(1);
+  });
+
+  it('a move made after 500 ms does not retract a long press', () => {
+    const { g, events } = tracker();
+    g.down(1, 200, 600, 0, 'touch');
+    g.tick(520);
+    g.move(1, 200, 400, 500);
+    expect(g.state).toBe('held');
+    expect(g.walk).toBe(0);
+    expect(events).toEqual(['long 200,600']);
+  });
+
+  it('a release or a second finger made before 500 ms but delivered late retracts the long press', () => {
+    const { g, events } = tracker();
+    g.down(1, 10, 20, 0, 'touch');
+    g.tick(900);
+    g.up(1, 10, 20, 80); // a tap, by its timestamps
+    expect(events).toEqual(['long 10,20', 'retracted', 'tap 10,20']);
+    expect(g.state).toBe('idle');
+    events.length = 0;
+    g.down(1, 10, 20, 1000, 'touch');
+    g.tick(1600);
+    g.down(2, 90, 20, 1200, 'touch'); // two fingers: a look
+    expect(events).toEqual(['long 10,20', 'retracted']);
+    expect(g.state).toBe('look');
+    events.length = 0;
+    g.up(2, 90, 20, 1700);
+    g.up(1, 10, 20, 1700);
+    g.down(1, 10, 20, 2000, 'touch');
+    g.tick(2600);
+    g.cancel(1, 2300); // the browser took the pointer before the press was due
+    expect(events).toEqual(['long 10,20', 'retracted']);
+    expect(g.state).toBe('idle');
   });
 
   it('a quick release without moving is a tap; a slow one is neither', () => {
