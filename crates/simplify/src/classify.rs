@@ -67,10 +67,18 @@ pub(crate) fn classify(
     unit_normals: &[Vec3],
     crease_cos: f64,
 ) -> Classified {
+    // A seam needs a welded vertex with several attribute copies, and a material border
+    // two materials: where the input has neither (a scan with positions only), the edge
+    // tests need not read corner attributes or materials (0.75 % of bunny's run).
+    let copies = (topology.copy_of_input.iter().enumerate())
+        .filter(|&(v, &copy)| copy as usize == v)
+        .count();
     let mut edges = EdgeClassifier {
         topology,
         unit_normals,
         crease_cos,
+        seams: copies != topology.position.len(),
+        materials: topology.material.iter().any(|&m| m != topology.material[0]),
         flags: vec![0u8; topology.position.len()],
         open: vec![0u8; topology.position.len()],
         constrained: Vec::new(),
@@ -157,6 +165,10 @@ struct EdgeClassifier<'a> {
     topology: &'a Topology,
     unit_normals: &'a [Vec3],
     crease_cos: f64,
+    /// Whether some welded vertex has several attribute copies.
+    seams: bool,
+    /// Whether the triangles use more than one material.
+    materials: bool,
     flags: Vec<u8>,
     /// Boundary edges per vertex, saturating (only 0, 2 and "other" matter).
     open: Vec<u8>,
@@ -181,8 +193,9 @@ impl EdgeClassifier<'_> {
                 let s = (other / 3) as usize;
                 let (other_next, other_prev) = Topology::others(other);
                 let other_b = if consistent { other_prev } else { other_next };
-                let seam = ca[c as usize] != ca[other as usize] || ca[c_b] != ca[other_b];
-                let material = topology.material[t] != topology.material[s];
+                let seam =
+                    self.seams && (ca[c as usize] != ca[other as usize] || ca[c_b] != ca[other_b]);
+                let material = self.materials && topology.material[t] != topology.material[s];
                 let (n_t, n_s) = (self.unit_normals[t], self.unit_normals[s]);
                 let crease = n_t != Vec3::ZERO
                     && n_s != Vec3::ZERO
