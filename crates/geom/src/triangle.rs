@@ -61,6 +61,13 @@ impl Triangle {
 
     /// The point of the triangle closest to `p` (Ericson, *Real-Time Collision
     /// Detection* §5.1.5: Voronoi regions of corners, then edges, then the face).
+    ///
+    /// In f32, which is fast but ill-conditioned on a sliver with a corner near 180°:
+    /// its edge tests subtract products of dot products, and for a 50 m × 2 cm sliver
+    /// the point it gives for one 15 cm off the sliver can lie 0.31 m from the right one.
+    /// Queries in world space that must hold there (a walker's clearance, picking) use
+    /// [`Triangle::closest_point_precise`]; the simplifier's measures, on its normalised
+    /// coordinates, keep the speed (its outputs on the shared models are the same in f64).
     #[must_use]
     pub fn closest_point(&self, p: Vec3) -> Vec3 {
         let (a, b, c) = (self.a, self.b, self.c);
@@ -112,6 +119,16 @@ impl Triangle {
         let v = vb * denom;
         let w = vc * denom;
         a + ab * v + ac * w
+    }
+}
+
+impl Triangle {
+    /// [`Triangle::closest_point`] computed in f64 ([`closest_point_on_triangle`]): right
+    /// to f32 rounding on slivers too, for about a fifth more time.
+    #[must_use]
+    pub fn closest_point_precise(&self, p: Vec3) -> Vec3 {
+        let [a, b, c] = [self.a, self.b, self.c].map(Vec3::as_dvec3);
+        closest_point_on_triangle(a, b, c, p.as_dvec3()).as_vec3()
     }
 }
 
@@ -208,6 +225,32 @@ mod tests {
         let flat =
             closest_point_on_triangle(a, DVec3::X * 2.0, DVec3::X, DVec3::new(1.5, 1.0, 0.0));
         assert!(flat.distance(DVec3::new(1.5, 0.0, 0.0)) < 1e-15, "{flat}");
+    }
+
+    /// A 50 m × 2 cm sliver whose corner at (0, 0.01, 0) is nearly 180°, and points 15
+    /// cm in front of it: the f32 method is off by up to 0.31 m, the precise one by
+    /// f32 rounding.
+    #[test]
+    fn a_sliver_s_closest_point_is_precise_in_f64() {
+        let t = Triangle::new(
+            Vec3::new(-25.0, -0.01, 0.0),
+            Vec3::new(25.0, -0.01, 0.0),
+            Vec3::new(0.0, 0.01, 0.0),
+        );
+        let mut f32_worst = 0.0f32;
+        for x in [-20.0f32, -7.0, 3.0, 12.0] {
+            let p = Vec3::new(x, -0.009, 0.15);
+            let precise = t.closest_point_precise(p);
+            assert!(
+                precise.distance(Vec3::new(x, -0.009, 0.0)) < 1e-5,
+                "{p} → {precise}"
+            );
+            f32_worst = f32_worst.max(t.closest_point(p).distance(precise));
+        }
+        assert!(
+            f32_worst > 0.1,
+            "the f32 method is right here now: {f32_worst}"
+        );
     }
 
     //  c (0,1)

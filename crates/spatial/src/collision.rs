@@ -438,7 +438,7 @@ impl CollisionIndex {
                 if n.y * n.y > 0.25 * n.length_squared() {
                     continue;
                 }
-                let v = p - t.closest_point(p);
+                let v = p - t.closest_point_precise(p);
                 let d = v.length();
                 let h = Vec3::new(v.x, 0.0, v.z).normalize_or_zero();
                 if d < radius && h != Vec3::ZERO && best.is_none_or(|(b, _)| d < b) {

@@ -55,7 +55,7 @@ impl CollisionIndex {
                 let mut p = tri.centroid();
                 for _ in 0..2 {
                     let depth = (p - o).dot(d).max(0.0);
-                    p = tri.closest_point(o + d * depth);
+                    p = tri.closest_point_precise(o + d * depth);
                 }
                 let w = p - o;
                 let along = w.dot(d);

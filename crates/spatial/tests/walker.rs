@@ -108,6 +108,32 @@ fn diagonal_run_slides_along_the_wall() {
 }
 
 #[test]
+fn a_sliver_at_eye_height_pushes_the_walker_out_as_a_plain_wall_does() {
+    // A 50 m long, 2 cm high sliver at eye height in the plane x = 5 (the edge of a
+    // rail or a window frame, cut as a CAD exporter may), its corner at the middle
+    // nearly 180°. Set down 15 cm from it, the walker is pushed out to the radius and
+    // skin, straight back. (With the f32 closest point, 0.31 m off along the sliver,
+    // it stayed where it was at z = −7.)
+    let mut s = Scene::default();
+    s.floor(200.0);
+    let v = |y: f32, z: f32| Vec3::new(5.0, y, z);
+    let i = s.positions.len() as u32;
+    s.positions.extend_from_slice(&[
+        v(EYE - 0.01, -25.0),
+        v(EYE - 0.01, 25.0),
+        v(EYE + 0.01, 0.0),
+    ]);
+    s.indices.extend_from_slice(&[i, i + 1, i + 2]);
+    let index = s.index();
+    let w = walker();
+    for z in [-20.0f32, -7.0, 0.0, 3.0, 12.0] {
+        let pushed = w.step(&index, Vec3::new(4.85, EYE, z), Vec3::new(0.0, 0.0, 0.01));
+        assert!((pushed.x - (5.0 - 0.26)).abs() < 1e-3, "at z {z}: {pushed}");
+        assert!((pushed.z - (z + 0.01)).abs() < 1e-3, "at z {z}: {pushed}");
+    }
+}
+
+#[test]
 fn concave_corner_holds_the_walker_outside_both_walls() {
     //   z
     //   ^   |  wall x = 2
