@@ -43,7 +43,7 @@
 //! stream must rebuild them exactly; full collapses (optimal placement) already place
 //! their vertices by the quadric.
 
-use meshwalk_geom::{closest_point_on_triangle, Aabb, Triangle, Vec3};
+use meshwalk_geom::{Aabb, Triangle, Vec3};
 
 use crate::classify::LOCKED;
 use crate::collapse::{moved_face, turns_away};
@@ -866,8 +866,8 @@ impl Seats {
     }
 
     /// Whether no sample of sampled input face f lies farther from the star face that
-    /// [`Seats::near_one_face`] found for it than the face's farthest corner does, in
-    /// f64: what the skip rests on. (In f32 the distance to a sliver can be off by far
+    /// [`Seats::near_one_face`] found for it than the face's farthest corner does,
+    /// measured precisely ([`Triangle::closest_point_precise`]): what the skip rests on. (In f32 the distance to a sliver can be off by far
     /// more than the margin — 3e-4 of the diagonal for a point on a wall of the demo
     /// campus — so a skipped sample's f32 distance may exceed its corners'; skipping
     /// then drops that rounding. The shared models' and the demo campus's outputs are
@@ -880,11 +880,8 @@ impl Seats {
             hint,
         } = self.sampled[f];
         let star = &self.moved[hint as usize];
-        let distance = |p: Vec3| {
-            let p = p.as_dvec3();
-            let (a, b, c) = (star.a.as_dvec3(), star.b.as_dvec3(), star.c.as_dvec3());
-            closest_point_on_triangle(a, b, c, p).distance_squared(p)
-        };
+        let distance =
+            |p: Vec3| (star.closest_point_precise(p).as_dvec3()).distance_squared(p.as_dvec3());
         let corners = [face.a, face.b, face.c].map(distance);
         // The samples' own f32 rounding puts them that far off the input face.
         let reach =
