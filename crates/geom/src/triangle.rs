@@ -120,9 +120,7 @@ impl Triangle {
         let w = vc * denom;
         a + ab * v + ac * w
     }
-}
 
-impl Triangle {
     /// [`Triangle::closest_point`] computed in f64 ([`closest_point_on_triangle`]): right
     /// to f32 rounding on slivers too, for about a fifth more time.
     #[must_use]
