@@ -198,7 +198,16 @@ enum Budget {
     /// one relative to each object's own diagonal.
     Each(Target),
     /// Each object's share of a triangle budget, in object order (see [`Plan`]).
-    Shares(Vec<usize>),
+    Shares(Vec<Share>),
+}
+
+/// An object's part of a scene's triangle budget.
+#[derive(Clone, Copy, Debug)]
+struct Share {
+    triangles: usize,
+    /// Where the budget is below what the objects can reach, each gets as few triangles
+    /// as it can go to: what held it back there.
+    held_back: Option<Refusals>,
 }
 
 /// The simplifier's options from the command line, with `target`.
@@ -248,15 +257,19 @@ fn simplify_scene(scene: &Scene, budget: &Budget, args: &SimplifyArgs) -> anyhow
         })
         .collect();
     let mut result = scene.clone();
-    for (object, simplified) in result.objects.iter_mut().zip(simplified) {
+    for (i, (object, simplified)) in result.objects.iter_mut().zip(simplified).enumerate() {
         let simplified = simplified?;
         if scene_diagonal > 0.0 {
             let object_diagonal = object.mesh.aabb().diagonal();
             worst_error = worst_error.max(simplified.error * object_diagonal / scene_diagonal);
         }
-        if !simplified.target_reached {
+        let held_back = match budget {
+            _ if !simplified.target_reached => Some(simplified.refused),
+            Budget::Shares(shares) => shares[i].held_back,
+            Budget::Each(_) => None,
+        };
+        if let Some(r) = held_back {
             short_of_target.push(object.name.clone());
-            let r = simplified.refused;
             refused.topology += r.topology;
             refused.seams += r.seams;
             refused.faces += r.faces;
@@ -286,7 +299,7 @@ fn simplify_scene(scene: &Scene, budget: &Budget, args: &SimplifyArgs) -> anyhow
 /// (`scene_diagonal`), so it is rescaled to the object's own.
 fn object_target(budget: &Budget, i: usize, object: &Object, scene_diagonal: f32) -> Target {
     match *budget {
-        Budget::Shares(ref shares) => Target::Triangles(shares[i]),
+        Budget::Shares(ref shares) => Target::Triangles(shares[i].triangles),
         Budget::Each(Target::MaxError(e)) => {
             let diagonal = object.mesh.aabb().diagonal();
             Target::MaxError(if diagonal > 0.0 {
@@ -339,6 +352,8 @@ fn why_short(refused: &Refusals, tearing: bool) -> String {
 struct Plan {
     /// Each object's triangles before any collapse.
     counts: Vec<usize>,
+    /// What held each object back at the end of its profile, as far as it goes.
+    held_back: Vec<Refusals>,
     /// Every collapse of every object, as (error in scene terms, object, triangles after),
     /// in the order the budget gives them up.
     steps: Vec<(f32, usize, usize)>,
@@ -363,26 +378,34 @@ impl Plan {
                 profile
             })
             .collect();
-        let mut steps = Vec::new();
+        let (mut steps, mut held_back) = (Vec::new(), Vec::new());
         for (i, (object, profile)) in scene.objects.iter().zip(profiles).enumerate() {
             let scale = if scene_diagonal > 0.0 {
                 object.mesh.aabb().diagonal() / scene_diagonal
             } else {
                 1.0
             };
-            for (triangles, error) in profile? {
+            let profile = profile?;
+            for (triangles, error) in profile.steps {
                 steps.push((error * scale, i, triangles));
             }
+            held_back.push(profile.refused);
         }
         bar.finish_and_clear();
         // An object's errors never decrease along its collapses, so this keeps its order.
         steps.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(b.2.cmp(&a.2)));
-        Ok(Plan { counts, steps })
+        Ok(Plan {
+            counts,
+            held_back,
+            steps,
+        })
     }
 
     /// Each object's share of `total` triangles. A smaller total never gives an object
     /// more, so the levels of a LOD chain can each be simplified from the one before.
-    fn shares(&self, total: usize) -> Vec<usize> {
+    /// Below what the objects can reach, every object goes as far as it can, and its
+    /// share says what held it back.
+    fn shares(&self, total: usize) -> Vec<Share> {
         let mut shares = self.counts.clone();
         let mut sum: usize = shares.iter().sum();
         for &(_, i, triangles) in &self.steps {
@@ -392,7 +415,13 @@ impl Plan {
             sum -= shares[i] - triangles;
             shares[i] = triangles;
         }
-        shares
+        let short = sum > total;
+        (shares.into_iter().zip(&self.held_back))
+            .map(|(triangles, &refused)| Share {
+                triangles,
+                held_back: short.then_some(refused),
+            })
+            .collect()
     }
 }
 

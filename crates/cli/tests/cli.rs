@@ -323,6 +323,49 @@ fn simplify_says_what_stopped_it_short() {
     }
 }
 
+/// A scene's budget below what its objects can reach: every object goes as far as it
+/// can, and the note says so and what held them back, as it does for one object — the
+/// bathroom at a tenth stops at 600 triangles, its walls' UV seams kept, and reaches the
+/// tenth once they may tear.
+#[test]
+fn simplify_says_when_a_scene_s_budget_is_below_its_objects_reach() {
+    let Some(bathroom) = shared("scenes/koupelna/koupelna4.3DS") else {
+        return;
+    };
+    let dir = TempDir::new("scene-short");
+    let out = dir.join("bathroom.glb");
+    let output = meshwalk(&["simplify", &bathroom, &out, "--ratio", "0.1"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let message = stderr(&output);
+    let note = message
+        .lines()
+        .find(|l| l.starts_with("note:"))
+        .unwrap_or_else(|| panic!("no note:\n{message}"));
+    assert!(
+        note.contains("6 objects (e.g. `steny`) stopped short of the target"),
+        "{note}"
+    );
+    assert!(
+        note.contains("would have torn a UV or normal seam"),
+        "{note}"
+    );
+    assert!(note.contains("--tear-seams"), "{note}");
+    let budget = (triangles_in(&bathroom) as f64 * 0.1).round() as u64;
+    assert!(triangles_in(&out) > budget, "{}", triangles_in(&out));
+    let output = meshwalk(&[
+        "simplify",
+        &bathroom,
+        &out,
+        "--ratio",
+        "0.1",
+        "--tear-seams",
+        "--force",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(!stderr(&output).contains("note:"), "{}", stderr(&output));
+    assert_eq!(triangles_in(&out), budget);
+}
+
 /// `--triangles` on a scene shares the budget by error, not by size: a house of 83
 /// objects at a quarter of its triangles keeps its slabs and roofs (12 triangles each,
 /// which `--ratio 0.25 --per-object` presses into tetrahedra) and takes the triangles

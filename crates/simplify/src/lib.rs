@@ -529,17 +529,19 @@ pub struct Progressive {
 
 /// How the error grows as `mesh` is simplified with `options`: after each collapse of
 /// one run down to the target, in order, the triangles left and the error reached so far
-/// (as [`Simplified::error`] counts it, a fraction of the input's bbox diagonal). What a
-/// caller needs to share a triangle budget among objects by the error each reduction
-/// costs. The run takes smaller passes than [`simplify`]'s, so that each entry is about
-/// the error a run to that many triangles reaches (bunny, rocker-arm and spot profiled
-/// to nothing, at 50, 25 and 10 % of their triangles: within 15 % of what `simplify`
-/// reports there; in `simplify`'s own passes, bunny's at 50 % was 17 times it); its last
-/// entry may differ a little from `simplify`'s result for the same target.
+/// (as [`Simplified::error`] counts it, a fraction of the input's bbox diagonal), and
+/// where the run stopped short, what held it back. What a caller needs to share a
+/// triangle budget among objects by the error each reduction costs, and to say why a
+/// budget below what the objects can reach was not met. The run takes smaller passes
+/// than [`simplify`]'s, so that each entry is about the error a run to that many
+/// triangles reaches (bunny, rocker-arm and spot profiled to nothing, at 50, 25 and 10 %
+/// of their triangles: within 15 % of what `simplify` reports there; in `simplify`'s own
+/// passes, bunny's at 50 % was 17 times it); its last entry may differ a little from
+/// `simplify`'s result for the same target.
 pub fn error_profile(
     mesh: &IndexedMesh,
     options: &SimplifyOptions,
-) -> Result<Vec<(usize, f32)>, SimplifyError> {
+) -> Result<ErrorProfile, SimplifyError> {
     let (result, log, _) = run(mesh, options, Run::Steps, &mut |_| {})?;
     // The log holds what each collapse removed; count back from the result.
     let mut after = vec![0; log.len()];
@@ -549,14 +551,32 @@ pub fn error_profile(
         triangles += undo.restored.len();
     }
     let mut worst = 0.0f32;
-    Ok(after
-        .into_iter()
-        .zip(&log)
+    let steps = (after.into_iter().zip(&log))
         .map(|(triangles, undo)| {
             worst = worst.max(undo.error.sqrt());
             (triangles, worst)
         })
-        .collect())
+        .collect();
+    Ok(ErrorProfile {
+        steps,
+        triangles: result.triangles,
+        target_reached: result.target_reached,
+        refused: result.refused,
+    })
+}
+
+/// What [`error_profile`] tells of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ErrorProfile {
+    /// After each collapse, in order: the triangles left and the error reached so far.
+    pub steps: Vec<(usize, f32)>,
+    /// Triangles where the run ended.
+    pub triangles: usize,
+    /// Whether the run met its target (see [`Simplified::target_reached`]).
+    pub target_reached: bool,
+    /// What held the run back, when nothing more could collapse (see
+    /// [`Simplified::refused`]).
+    pub refused: Refusals,
 }
 
 /// Simplifies `mesh` to `options`' target (endpoint placement: `options.placement` is not

@@ -396,7 +396,9 @@ fn an_error_profile_tells_the_error_of_a_run_to_each_count() {
             target: Target::Triangles(0),
             ..SimplifyOptions::default()
         };
-        let profile = meshwalk_simplify::error_profile(&mesh, &to_nothing).unwrap();
+        let profile = meshwalk_simplify::error_profile(&mesh, &to_nothing)
+            .unwrap()
+            .steps;
         for ratio in [0.5, 0.25, 0.1] {
             let target = (ratio * mesh.triangle_count() as f64).round() as usize;
             let &(_, planned) = profile

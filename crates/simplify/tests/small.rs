@@ -816,6 +816,8 @@ fn the_error_profile_follows_a_run_to_the_target() {
         ..SimplifyOptions::default()
     };
     let profile = error_profile(&mesh, &options).unwrap();
+    assert!(profile.target_reached);
+    let profile = profile.steps;
     let target = (0.2 * mesh.triangle_count() as f64).round() as usize;
     assert!(profile.len() > 10);
     assert!(profile
@@ -825,6 +827,27 @@ fn the_error_profile_follows_a_run_to_the_target() {
     let (last, error) = *profile.last().unwrap();
     assert!(last <= target && last + 2 >= target, "{last} for {target}");
     assert!(error > 0.0);
+}
+
+/// A profile down to nothing ends where the surface can go no further, and says what
+/// held it there (a closed sphere: its last collapses would fold faces onto others).
+#[test]
+fn an_error_profile_to_nothing_says_what_held_it_back() {
+    let mesh = sphere(12, 16);
+    let to_nothing = SimplifyOptions {
+        target: Target::Triangles(0),
+        ..SimplifyOptions::default()
+    };
+    let profile = error_profile(&mesh, &to_nothing).unwrap();
+    assert!(!profile.target_reached);
+    assert!(profile.triangles > 0);
+    assert_eq!(profile.steps.last().unwrap().0, profile.triangles);
+    let refused = profile.refused;
+    assert!(
+        refused.topology + refused.seams + refused.faces > 0,
+        "{} triangles, {refused:?}",
+        profile.triangles
+    );
 }
 
 /// Messy meshes — jittered, split into UV charts at random, with fins on random edges
