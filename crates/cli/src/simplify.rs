@@ -33,9 +33,9 @@ pub struct SimplifyArgs {
     #[arg(long, group = "target")]
     pub triangles: Option<usize>,
     /// Collapse while the error stays under this fraction of the scene's bounding-box
-    /// diagonal (e.g. 0.001). The error is the simplifier's estimate: `meshwalk compare`
-    /// measures up to 1.25 times it on the shared models (1.54 times on one, where a face
-    /// bridges a concave cut-out).
+    /// diagonal (e.g. 0.001). The error is the simplifier's estimate: under bounds of 1 %
+    /// and 0.2 %, `meshwalk compare` measures up to 1.52 times the bound on the shared
+    /// models (1.64 with `--placement optimal`).
     #[arg(long, group = "target")]
     pub max_error: Option<f32>,
     /// Several levels in one run, each simplified from the previous: fractions of the

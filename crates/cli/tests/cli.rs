@@ -208,6 +208,30 @@ fn simplify_reaches_a_ratio_and_reports_it() {
     assert_eq!(triangles_in(&out), 1294);
 }
 
+/// `--max-error` stops at the bound: the summary reports an error under it, `compare`
+/// measures the output within 1.7 times it (the simplifier's models test), and the run
+/// ends (it went round two collapses forever before).
+#[test]
+fn simplify_keeps_an_error_bound() {
+    let Some(spot) = shared("models/spot.obj") else {
+        return;
+    };
+    let dir = TempDir::new("bound");
+    let out = dir.join("spot.glb");
+    let output = meshwalk(&["simplify", &spot, &out, "--max-error", "0.01"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let message = stderr(&output);
+    let reported: f64 = (message.split("error ").nth(1))
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|e| e.parse().ok())
+        .unwrap_or_else(|| panic!("no error in:\n{message}"));
+    assert!(reported > 0.0 && reported <= 0.01, "{message}");
+    let kept = triangles_in(&out);
+    assert!(kept < triangles_in(&spot) / 4, "{kept}");
+    let measured = compare_report(&spot, &out)["hausdorff"].as_f64().unwrap();
+    assert!(measured <= 1.7 * 0.01, "{measured}");
+}
+
 #[test]
 fn simplify_writes_one_file_per_level() {
     let Some(spot) = shared("models/spot.obj") else {

@@ -1323,8 +1323,12 @@ impl Engine {
 
     /// Puts off the collapse of x onto y that [`Engine::valid`] just accepted if its lift
     /// (measured there, on the faces as they are now) exceeds its raw cost: the
-    /// neighbourhood changed since x proposed it. It is re-ranked at the cost of its lift
-    /// (and x's cached proposal with it), so a collapse never goes ahead of its turn.
+    /// neighbourhood changed since x proposed it, or it is an alternative, costed
+    /// without the lift. It is re-ranked at the cost of its lift (and x's cached proposal
+    /// with it), so a collapse never goes ahead of its turn — or, if that cost is over
+    /// the error bound, not put back in this pass at all. (Put back, it came up over the
+    /// bound, and x's alternatives, costed without their lift, offered the one refused
+    /// before it: beetle under `--max-error 0.01` went round two such collapses forever.)
     fn defer_if_lifted(&mut self, x: u32, y: u32, key: f32, raw: f32) -> bool {
         let lifted = self.with_lift(x, y, self.placed, raw, self.lift);
         if lifted <= raw {
@@ -1334,14 +1338,18 @@ impl Engine {
         if k <= key {
             return false;
         }
-        self.deferred
-            .push(Reverse((k.to_bits(), x, y, lifted.to_bits())));
         self.cached[x as usize] = Proposal {
             key: k,
             raw: lifted,
             from: x,
             to: y,
         };
+        if lifted > self.max_cost {
+            self.bound_hit = true;
+        } else {
+            self.deferred
+                .push(Reverse((k.to_bits(), x, y, lifted.to_bits())));
+        }
         true
     }
 

@@ -382,6 +382,66 @@ impl Borders {
     }
 }
 
+/// An error bound on every shared model, with either placement: the run ends (each on
+/// its own thread, failed if it runs past a minute, so that a hang shows as a failure),
+/// stops for the bound, and keeps under it — the error it reports — with `compare`
+/// measuring at most 1.7 times the bound. (Every model went round two collapses forever
+/// here: one over the bound came back as the other's alternative, costed without its
+/// lift, and that one's in turn.) Under 1 % these runs go down to 1–8 % of the triangles,
+/// further than [`the_reported_error_is_what_compare_measures`] goes, and measure up to
+/// 1.52 times the bound with endpoint placement (beetle) and 1.64 with optimal (beetle;
+/// bunny 1.60); under 0.2 %, up to 1.49.
+#[test]
+fn an_error_bound_is_kept_and_the_run_ends() {
+    let sampling = CompareOptions {
+        area_samples: 20_000,
+        ..CompareOptions::default()
+    };
+    for name in MODELS {
+        let Some(mesh) = load(name) else { continue };
+        let keep_seams = all_seams(name).is_none();
+        for (bound, placement) in [0.01, 0.002]
+            .into_iter()
+            .flat_map(|b| [(b, Placement::Endpoint), (b, Placement::Optimal)])
+        {
+            let options = SimplifyOptions {
+                target: Target::MaxError(bound),
+                placement,
+                keep_seams,
+                ..SimplifyOptions::default()
+            };
+            let (sender, receiver) = std::sync::mpsc::channel();
+            let input = mesh.clone();
+            std::thread::spawn(move || {
+                // The receiver is gone only once the test has failed already.
+                let _ = sender.send(simplify(&input, &options).unwrap());
+            });
+            let result = receiver
+                .recv_timeout(std::time::Duration::from_secs(60))
+                .unwrap_or_else(|_| panic!("{name} under {bound}, {placement:?}: no end in 60 s"));
+            assert!(result.target_reached);
+            assert!(
+                result.triangles < mesh.triangle_count(),
+                "{name} under {bound}"
+            );
+            assert!(
+                result.error <= bound,
+                "{name}: {} over {bound}",
+                result.error
+            );
+            let measured = compare(&mesh, &result.mesh, &sampling).hausdorff;
+            eprintln!(
+                "{name} under {bound}, {placement:?}: {} triangles, {:?}, reported {:.5}, measured {measured:.5}",
+                result.triangles, result.stop, result.error
+            );
+            assert!(
+                measured <= 1.7 * bound,
+                "{name} under {bound}, {placement:?}: measured {measured}"
+            );
+        }
+    }
+}
+
 /// An error profile down to nothing tells, at each triangle count, about the error a run
 /// to that count reaches, which is what sharing a scene's budget among its objects needs:
 /// on bunny, rocker-arm and spot at 50, 25 and 10 %, within 15 % of what `simplify`
