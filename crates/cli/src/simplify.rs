@@ -25,7 +25,7 @@ pub struct SimplifyArgs {
     /// Keep this fraction of the triangles (default 0.5 when no target is given). On a
     /// scene of many objects the fraction is of the whole scene, shared among the objects
     /// by the error each reduction costs, as with `--triangles` (see `--per-object`).
-    #[arg(long, group = "target")]
+    #[arg(long, group = "target", allow_negative_numbers = true)]
     pub ratio: Option<f32>,
     /// Keep about this many triangles in all, shared among objects by the error each
     /// reduction costs: a simple box keeps its triangles, a dense scan gives up what it
@@ -36,7 +36,7 @@ pub struct SimplifyArgs {
     /// diagonal (e.g. 0.001). The error is the simplifier's estimate: under bounds of 1 %
     /// and 0.2 %, `meshwalk compare` measures up to 1.52 times the bound on the shared
     /// models (1.64 with `--placement optimal`).
-    #[arg(long, group = "target")]
+    #[arg(long, group = "target", allow_negative_numbers = true)]
     pub max_error: Option<f32>,
     /// Several levels in one run, each simplified from the previous: fractions of the
     /// original's triangles, decreasing (e.g. 0.5,0.25,0.1). On a scene of many objects
@@ -51,12 +51,12 @@ pub struct SimplifyArgs {
     pub per_object: bool,
     /// The paper's W_a: how much costlier it is to move a vertex of the outline (a
     /// boundary or non-manifold edge) than an ordinary one.
-    #[arg(long, default_value_t = DEFAULT_FEATURE_WEIGHT)]
+    #[arg(long, default_value_t = DEFAULT_FEATURE_WEIGHT, allow_negative_numbers = true)]
     pub feature_weight: f32,
     /// The same for a vertex on inner feature edges only: creases, material borders, UV
     /// or normal seams. 1 by default: their face and constraint planes hold them already,
     /// and weighing them too left the smooth parts coarser (crates/simplify/BENCHMARKS.md).
-    #[arg(long, default_value_t = DEFAULT_INNER_FEATURE_WEIGHT)]
+    #[arg(long, default_value_t = DEFAULT_INNER_FEATURE_WEIGHT, allow_negative_numbers = true)]
     pub inner_feature_weight: f32,
     /// Where a collapsed edge's vertex goes: onto one of its endpoints (half-edge
     /// collapse: the result keeps a subset of the original vertices, with their UVs and
@@ -66,7 +66,7 @@ pub struct SimplifyArgs {
     #[arg(long, value_enum, default_value_t = PlacementArg::Endpoint)]
     pub placement: PlacementArg,
     /// Edges whose faces meet at more than this dihedral angle (degrees) are creases.
-    #[arg(long, default_value_t = DEFAULT_CREASE_ANGLE_DEG)]
+    #[arg(long, default_value_t = DEFAULT_CREASE_ANGLE_DEG, allow_negative_numbers = true)]
     pub crease_angle: f32,
     /// Texture-aware cost: how much a collapse's texture slide counts against its
     /// geometric error (0: geometry only). With W > 0 a collapse that moves the UVs under
@@ -151,16 +151,17 @@ pub fn run(args: &SimplifyArgs) -> anyhow::Result<()> {
                 (_, _, Some(e)) => Target::MaxError(e),
                 (ratio, _, _) => Target::Ratio(ratio.unwrap_or(0.5)),
             };
+            // Refused here as the simplifier would refuse them, before a bad ratio
+            // becomes a budget (which would be no budget at all) or a bad error bound is
+            // rescaled to each object's diagonal (and named by another value).
+            base_options(args, target)
+                .check()
+                .map_err(|e| simplify_error(e, ""))?;
             let budget = match target {
                 Target::Triangles(n) if shared => {
                     Budget::Shares(Plan::new(&original, args)?.shares(n))
                 }
                 Target::Ratio(r) if shared && !args.per_object => {
-                    // Refused here as the simplifier would refuse it: a budget made of a
-                    // bad ratio would be no budget at all.
-                    base_options(args, target)
-                        .check()
-                        .map_err(|e| simplify_error(e, ""))?;
                     let n = (f64::from(r) * total).round() as usize;
                     Budget::Shares(Plan::new(&original, args)?.shares(n))
                 }

@@ -597,6 +597,55 @@ fn simplify_rejects_rising_levels() {
     );
 }
 
+/// A negative number is a value out of range, not an unknown flag: the one line says
+/// which option and what it expects, and nothing is written; a missing output folder
+/// is refused before the work too.
+#[test]
+fn simplify_refuses_out_of_range_numbers_and_missing_folders_in_one_line() {
+    let dir = TempDir::new("range");
+    let out = dir.join("campus.glb");
+    for (flag, value, expected) in [
+        ("--ratio", "-0.5", "--ratio is -0.5, expected 0..=1"),
+        (
+            "--max-error",
+            "-1",
+            "--max-error is -1, expected a finite number ≥ 0",
+        ),
+        (
+            "--feature-weight",
+            "-2",
+            "--feature-weight is -2, expected a finite number ≥ 1",
+        ),
+        (
+            "--inner-feature-weight",
+            "-3",
+            "--inner-feature-weight is -3, expected a finite number ≥ 1",
+        ),
+        (
+            "--crease-angle",
+            "-5",
+            "--crease-angle is -5, expected degrees in 0..=180",
+        ),
+    ] {
+        let output = meshwalk(&["simplify", CAMPUS, &out, flag, value]);
+        assert_eq!(output.status.code(), Some(1), "{flag} {value}");
+        let message = stderr(&output);
+        assert_eq!(
+            message.trim_end(),
+            format!("error: {expected}"),
+            "{flag} {value}"
+        );
+    }
+    assert!(!Path::new(&out).exists());
+    let nowhere = dir.join("missing/campus.glb");
+    let output = meshwalk(&["simplify", CAMPUS, &nowhere]);
+    assert_eq!(output.status.code(), Some(1));
+    let message = stderr(&output);
+    assert_eq!(message.lines().count(), 1, "{message}");
+    assert!(message.contains("no folder"), "{message}");
+    assert!(!message.contains("simplified"), "{message}");
+}
+
 #[test]
 fn compare_measures_a_simplified_copy_and_nothing_for_the_same_model() {
     let Some(spot) = shared("models/spot.obj") else {

@@ -74,12 +74,25 @@ pub fn save(scene: &Scene, path: &Path, overwrite: bool) -> Result<Vec<PathBuf>,
     Ok(files.into_iter().map(|(p, _)| p).collect())
 }
 
-/// Whether [`save`] could write to `path`: a format it writes, and unless `overwrite`,
-/// no file there yet (nor, for OBJ, its MTL). For a command to refuse before long work
-/// rather than after it; [`save`] checks again, every file it writes.
+/// Whether [`save`] could write to `path`: a format it writes, a folder to write it
+/// in, and unless `overwrite`, no file there yet (nor, for OBJ, its MTL). For a command
+/// to refuse before long work rather than after it; [`save`] checks again, every file
+/// it writes.
 pub fn check_output(path: &Path, overwrite: bool) -> Result<(), WriteError> {
     let format =
         SaveFormat::from_path(path).ok_or_else(|| WriteError::UnknownFormat(path.into()))?;
+    let folder = (path.parent())
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !folder.is_dir() {
+        return Err(WriteError::Io {
+            path: path.into(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                format!("no folder {}", folder.display()),
+            ),
+        });
+    }
     if overwrite {
         return Ok(());
     }

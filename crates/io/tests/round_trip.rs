@@ -168,8 +168,8 @@ fn every_real_model_converts_to_a_valid_glb() {
     );
 }
 
-/// `check_output` refuses what `save` would: an unknown format, and without overwrite an
-/// existing file, the MTL beside an OBJ included.
+/// `check_output` refuses what `save` would: an unknown format, a folder that is not
+/// there, and without overwrite an existing file, the MTL beside an OBJ included.
 #[test]
 fn check_output_refuses_what_save_would() {
     let dir = TempDir::new("check-output");
@@ -183,4 +183,15 @@ fn check_output_refuses_what_save_would() {
         .unwrap_err()
         .to_string();
     assert!(unknown.contains("unknown output format"), "{unknown}");
+    let nowhere = dir.0.join("missing").join("hall.glb");
+    let refused = check_output(&nowhere, true).unwrap_err();
+    let source = std::error::Error::source(&refused).map(ToString::to_string);
+    let message = format!("{refused}: {}", source.unwrap_or_default());
+    assert!(
+        message.contains("hall.glb")
+            && message.contains("no folder")
+            && message.contains("missing"),
+        "{message}"
+    );
+    assert!(check_output(Path::new("hall.glb"), true).is_ok());
 }
