@@ -6,6 +6,9 @@ use meshwalk_simplify::{compare, CompareOptions, OneSided};
 
 use crate::load_args::LoadArgs;
 
+/// Most area samples `--samples` takes: about 0.5 GB of points for both surfaces.
+const MAX_SAMPLES: u64 = 10_000_000;
+
 /// `meshwalk compare A B`.
 #[derive(Args, Debug)]
 #[command(
@@ -18,8 +21,13 @@ pub struct CompareArgs {
     pub reference: PathBuf,
     /// The model to measure against it, e.g. a simplified copy.
     pub other: PathBuf,
-    /// Points sampled on each surface by area, besides every vertex.
-    #[arg(long, default_value_t = CompareOptions::default().area_samples)]
+    /// Points sampled on each surface by area, besides every vertex (at most ten
+    /// million: each takes memory, and the figures settle long before).
+    #[arg(
+        long,
+        default_value_t = CompareOptions::default().area_samples,
+        value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(0..=MAX_SAMPLES),
+    )]
     pub samples: usize,
     /// Seed of the sampling: the same seed gives the same figures.
     #[arg(long, default_value_t = CompareOptions::default().seed)]

@@ -646,6 +646,19 @@ fn simplify_refuses_out_of_range_numbers_and_missing_folders_in_one_line() {
     assert!(!message.contains("simplified"), "{message}");
 }
 
+/// A sample count is an allocation: one past the cap is refused in a line, not tried
+/// (99,999,999,999 aborted on a 2.4 TB allocation).
+#[test]
+fn compare_refuses_a_sample_count_past_its_cap() {
+    let output = meshwalk(&["compare", CAMPUS, CAMPUS, "--samples", "99999999999"]);
+    assert_eq!(output.status.code(), Some(2));
+    let message = stderr(&output);
+    assert!(
+        message.contains("99999999999 is not in 0..=10000000"),
+        "{message}"
+    );
+}
+
 #[test]
 fn compare_measures_a_simplified_copy_and_nothing_for_the_same_model() {
     let Some(spot) = shared("models/spot.obj") else {
