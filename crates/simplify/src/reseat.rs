@@ -406,6 +406,20 @@ impl Seats {
     /// not v.
     fn try_members(&mut self, v: u32, surface: &mut Surface<'_>) {
         let pv = self.position(surface, v);
+        self.gather_star(v, surface);
+        // The members that may stand for v at all, before anything is measured: where
+        // none may, the region's distance is not worth knowing (spot at 10 %: 3 of the
+        // 18 regions tried).
+        let mut candidates = self.members.of(v).to_vec();
+        candidates.retain(|&c| {
+            c != v
+                && self.keeps_materials(surface, c)
+                && self.faces_allow(surface, pv, surface.origin[c as usize])
+                && self.map_copies(surface, c)
+        });
+        if candidates.is_empty() {
+            return;
+        }
         self.gather(v, surface);
         self.witness = 0;
         let Some(baseline) = self.distance(surface, pv, f32::INFINITY) else {
@@ -415,18 +429,10 @@ impl Seats {
         // best one.
         let mut best = baseline * (1.0 - GAIN);
         let mut winners: Vec<(u32, Vec<(u32, u32)>)> = Vec::new();
-        for i in 0..self.members.of(v).len() {
-            let c = self.members.of(v)[i];
-            let pc = surface.origin[c as usize];
-            if c == v
-                || !self.keeps_materials(surface, c)
-                || !self.faces_allow(surface, pv, pc)
-                || !self.map_copies(surface, c)
-            {
-                continue;
-            }
-            if let Some(d) = self.distance(surface, pc, best) {
+        for c in candidates {
+            if let Some(d) = self.distance(surface, surface.origin[c as usize], best) {
                 best = d;
+                self.map_copies(surface, c);
                 winners.push((c, self.copies.clone()));
             }
         }
@@ -458,13 +464,10 @@ impl Seats {
         }
     }
 
-    /// Gathers what measuring v's candidates takes: its star, the 2-ring's other faces,
-    /// the points of the input to measure (see the module text) and the input faces of
-    /// the members of v's region and its neighbours'.
-    fn gather(&mut self, v: u32, surface: &Surface<'_>) {
-        let fans = surface.fans;
+    /// Gathers v's star: what tells which members may stand for v.
+    fn gather_star(&mut self, v: u32, surface: &Surface<'_>) {
         self.star.clear();
-        for e in fans.of(v) {
+        for e in surface.fans.of(v) {
             self.star.push(StarFace {
                 corner: e.corner,
                 a: self.position(surface, e.next),
@@ -473,6 +476,14 @@ impl Seats {
                 near: [(0, 0); 3],
             });
         }
+    }
+
+    /// Gathers the rest of what measuring v's candidates takes, after
+    /// [`Seats::gather_star`]: the 2-ring's other faces, the points of the input to
+    /// measure (see the module text) and the input faces of the members of v's region
+    /// and its neighbours'.
+    fn gather(&mut self, v: u32, surface: &Surface<'_>) {
+        let fans = surface.fans;
         self.fixed_faces.clear();
         self.points.clear();
         self.sampled.clear();
