@@ -135,6 +135,16 @@ const LAYER_RATIO: f32 = 0.4;
 /// Cell width over the median triangle's √(2 · area): a cell holds a few pieces of a wall.
 const CELL_OVER_TRIANGLE: f32 = 1.2;
 
+/// The smallest cell [`CollisionIndex::build`] chooses, in metres. A model of small
+/// triangles (an IFC house: window frames, handrails; median √(2 · area) 5 cm) made 6 cm
+/// cells at 0.05, 108 layers of them in the 2.5 m band: 23.2 MB for 21,668 triangles
+/// (the site's collision.bin 14.4 MB, most of what a phone loads before it walks). At
+/// 0.25 m: 1.16 MB, and a 10 cm walker segment took 519 ns instead of 587 (median of 15
+/// interleaved rounds of 20,000 segments near its surfaces, the same hits); at 0.5 m,
+/// 0.76 MB and 620 ns. A walker moves a few centimetres a frame, so a cell of a quarter
+/// metre still holds only the walls around it.
+const MIN_AUTO_CELL_M: f32 = 0.25;
+
 /// Bounds grown by this fraction of their diagonal (and a millimetre) before clipping
 /// queries, so that triangles on the boundary are inside.
 const BOUNDS_MARGIN: f32 = 1e-4;
@@ -546,7 +556,8 @@ fn clip(b: &Aabb, origin: Vec3, delta: Vec3) -> Option<(f32, f32)> {
 }
 
 /// [`CELL_OVER_TRIANGLE`] × the median of √(2 · area) over a sample of triangles (the side of the quad a
-/// triangle is half of), so a cell holds a few triangles of a wall; grown when the grid would have more columns than four per
+/// triangle is half of), so a cell holds a few triangles of a wall, but no less than
+/// [`MIN_AUTO_CELL_M`]; grown when the grid would have more columns than four per
 /// triangle (a sparse scene of small parts).
 fn auto_cell_size(count: usize, corners: &impl Fn(usize) -> [Vec3; 3], bounds: &Aabb) -> f32 {
     if count == 0 {
@@ -562,7 +573,7 @@ fn auto_cell_size(count: usize, corners: &impl Fn(usize) -> [Vec3; 3], bounds: &
         .collect();
     let mid = extents.len() / 2;
     let median = *extents.select_nth_unstable_by(mid, f32::total_cmp).1;
-    let mut cell = (CELL_OVER_TRIANGLE * median).max(0.05);
+    let mut cell = (CELL_OVER_TRIANGLE * median).max(MIN_AUTO_CELL_M);
     let size = bounds.size();
     let max_columns = (4 * count).max(4096) as f32;
     let columns = (size.x / cell + 1.0) * (size.z / cell + 1.0);

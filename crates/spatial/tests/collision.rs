@@ -131,6 +131,66 @@ fn fixed_cell_sizes_and_height_limits_agree_with_brute_force() {
     }
 }
 
+/// A corner of a room finely tessellated (5 cm triangles, as an IFC export's frames and
+/// rails are): the cell chosen is no smaller than a quarter metre, so the index stays
+/// near the size of its triangles (33 bytes a triangle; at the 6 cm cells the triangles
+/// asked for, 68, and the shared IFC house took 23 MB for 21,668 triangles), and still
+/// answers as brute force does.
+#[test]
+fn fine_triangles_get_cells_a_walker_needs_not_smaller() {
+    let step = 0.05;
+    let n = 60;
+    let mut positions = Vec::new();
+    let mut indices = Vec::new();
+    // Three 3 m squares: the floor and two walls, each n × n quads of two triangles.
+    let planes: [fn(f32, f32) -> Vec3; 3] = [
+        |u, v| Vec3::new(u, 0.0, v),
+        |u, v| Vec3::new(u, v, 0.0),
+        |u, v| Vec3::new(0.0, v, u),
+    ];
+    for at in planes {
+        let first = positions.len() as u32;
+        for i in 0..=n {
+            for j in 0..=n {
+                positions.push(at(i as f32 * step, j as f32 * step));
+            }
+        }
+        let corner = |i: u32, j: u32| first + i * (n + 1) + j;
+        for i in 0..n {
+            for j in 0..n {
+                let (a, b, c, d) = (
+                    corner(i, j),
+                    corner(i + 1, j),
+                    corner(i, j + 1),
+                    corner(i + 1, j + 1),
+                );
+                indices.extend([a, b, d, a, d, c]);
+            }
+        }
+    }
+    let inputs = [MeshInput {
+        positions: &positions,
+        indices: &indices,
+    }];
+    let index = CollisionIndex::build(&inputs, &CollisionOptions::default()).unwrap();
+    let triangles = indices.len() / 3;
+    eprintln!(
+        "{triangles} triangles: cell {} m, {} bytes",
+        index.cell_size_m(),
+        index.memory_bytes()
+    );
+    assert_eq!(index.cell_size_m(), 0.25);
+    assert!(
+        index.memory_bytes() < 50 * triangles,
+        "{} bytes for {triangles} triangles",
+        index.memory_bytes()
+    );
+    let mut rng = Rng::new(7);
+    check_segments(&index, &mut rng, 800, |rng: &mut Rng| {
+        Vec3::new(rng.range(0.0, 3.0), 0.0, rng.range(0.0, 0.4))
+    });
+}
+
 #[test]
 fn height_limit_keeps_cells_low() {
     // A 60 m tower indexed only up to H_r: its cells cover the bottom 2.5 m.
