@@ -118,17 +118,23 @@ fn every_level_of_a_progressive_stream_is_about_as_good_as_a_direct_run() {
     }
 }
 
-/// The progressive stream of a real model at 10 % rebuilds it bit for bit.
+/// The progressive stream of a real model at 10 %, and under an error bound of 1 %,
+/// rebuilds it bit for bit.
 #[test]
 fn progressive_streams_rebuild_shared_models_exactly() {
-    for name in ["fandisk", "spot", "rocker-arm"] {
+    let runs = ["fandisk", "spot", "rocker-arm"]
+        .into_iter()
+        .map(|name| (name, Target::Ratio(0.1)))
+        .chain([("beetle", Target::MaxError(0.01))]);
+    for (name, target) in runs {
         let Some(mesh) = load(name) else { continue };
         let options = SimplifyOptions {
-            target: Target::Ratio(0.1),
+            target,
             ..SimplifyOptions::default()
         };
         let pm = progressive(&mesh, &options).unwrap();
         assert!(pm.base.target_reached, "{name}");
+        assert!(pm.base.triangles < mesh.triangle_count() / 2, "{name}");
         let (half, _) = pm.refine(pm.splits.len() / 2);
         half.validate().unwrap();
         let (full, origin) = pm.refine(pm.splits.len());
