@@ -32,6 +32,9 @@ export const CHROMIUM_ARGS = [
 
 export const PHONE = { width: 390, height: 844, deviceScaleFactor: 3 } as const;
 
+/** A name as IFC exports give them: one long word, no space to break at. */
+export const LONG_NAME = 'IfcBuildingElementProxy_Wohnheim-Nord-Erdgeschoss_2XPyKWY018sA1ygZKgQPtU';
+
 /** The campus-mini scene, georeferenced, with a spawn on the lawn (see scene.toml below). */
 export const GEO = { latitude_deg: 30.5119, longitude_deg: 114.4136 };
 const SCENE_TOML = `
@@ -46,6 +49,8 @@ position = [0.0, 0.0, 20.0]
 yaw_deg = 0.0
 [objects."Library"]
 description = "Fifteen metres of books"
+[objects."Dormitory 1"]
+name = "${LONG_NAME}"
 `;
 
 function cargoBin(name: string): string {

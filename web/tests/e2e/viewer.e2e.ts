@@ -7,6 +7,7 @@ import type { ChildProcess } from 'node:child_process';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import {
   GEO,
+  LONG_NAME,
   PHONE,
   RESULTS,
   buildSite,
@@ -116,6 +117,22 @@ describe('phone viewer', () => {
     await tap(phone.cdp, [100, 200]);
     await phone.page.waitForFunction(() => window.meshwalk!.label === null, null, { timeout: 5000 });
     expect(await phone.page.locator('#label').isVisible()).toBe(false);
+  });
+
+  it('a long name in the label wraps within it, clear of the buttons', async () => {
+    // Dormitory 1 (x 5..25, z -15..-5) is named like an IFC export's element.
+    await phone.page.evaluate(() => window.meshwalk!.setPosition(15, 0, { headingDeg: 0 }));
+    await sleep(300);
+    await longPress(phone.cdp, CENTER, 800);
+    await phone.page.waitForFunction((name) => window.meshwalk!.label?.name === name, LONG_NAME, { timeout: 5000 });
+    const name = phone.page.locator('#label .name');
+    const [box, buttons] = [await name.boundingBox(), await phone.page.locator('.buttons').boundingBox()];
+    expect(box!.x + box!.width).toBeLessThanOrEqual(buttons!.x);
+    // The text stays inside its box: nothing runs past its right edge.
+    const overflow = await name.evaluate((n) => n.scrollWidth - n.clientWidth);
+    expect(overflow).toBeLessThanOrEqual(0);
+    await tap(phone.cdp, [100, 200]);
+    await phone.page.waitForFunction(() => window.meshwalk!.label === null, null, { timeout: 5000 });
   });
 
   it('a swipe begun just before the page stalls for a second is a swipe, not a long press', async () => {
