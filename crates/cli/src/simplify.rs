@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use meshwalk_mesh::{Object, Scene};
 use meshwalk_simplify::{
     error_profile, simplify_with_progress, Placement, Refusals, SimplifyError, SimplifyOptions,
-    Target, DEFAULT_CREASE_ANGLE_DEG, DEFAULT_FEATURE_WEIGHT, DEFAULT_INNER_FEATURE_WEIGHT,
+    Stop, Target, DEFAULT_CREASE_ANGLE_DEG, DEFAULT_FEATURE_WEIGHT, DEFAULT_INNER_FEATURE_WEIGHT,
 };
 use rayon::prelude::*;
 
@@ -264,8 +264,13 @@ fn simplify_scene(scene: &Scene, budget: &Budget, args: &SimplifyArgs) -> anyhow
             let object_diagonal = object.mesh.aabb().diagonal();
             worst_error = worst_error.max(simplified.error * object_diagonal / scene_diagonal);
         }
+        // Under an error bound the target counts as met, but a run that the rules kept
+        // from collapsing anything under it (a model of seams everywhere) has not met it.
+        let refused_all = simplified.stop == Stop::ErrorBound
+            && simplified.triangles == object.mesh.triangle_count()
+            && simplified.refused != Refusals::default();
         let held_back = match budget {
-            _ if !simplified.target_reached => Some(simplified.refused),
+            _ if !simplified.target_reached || refused_all => Some(simplified.refused),
             Budget::Shares(shares) => shares[i].held_back,
             Budget::Each(_) => None,
         };

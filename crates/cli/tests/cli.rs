@@ -311,6 +311,30 @@ fn simplify_tears_seams_only_when_asked() {
         stderr(&output)
     );
     assert_eq!(triangles_in(&torn), 190);
+    // Under an error bound too: the seams keep the whole tree, and the note says so.
+    let bounded = dir.join("bounded.glb");
+    for tearing in [false, true] {
+        let mut args = vec![
+            "simplify",
+            &tree,
+            &bounded,
+            "--max-error",
+            "0.005",
+            "--force",
+        ];
+        if tearing {
+            args.push("--tear-seams");
+        }
+        let output = meshwalk(&args);
+        assert!(output.status.success(), "{}", stderr(&output));
+        let message = stderr(&output);
+        assert_eq!(
+            message.contains("--tear-seams lets the seams go"),
+            !tearing,
+            "{message}"
+        );
+        assert_eq!(triangles_in(&bounded) == 760, !tearing, "{message}");
+    }
 }
 
 /// Beetle cannot reach 1 %: the note says what held it back — mostly faces that would

@@ -1633,7 +1633,7 @@ impl Engine {
         self.reseat(input_indices);
         self.compact();
         Outcome {
-            refused: if stop == Stop::NoValidCollapse {
+            refused: if stop == Stop::NoValidCollapse || stop == Stop::ErrorBound {
                 self.refusals
             } else {
                 Refusals::default()

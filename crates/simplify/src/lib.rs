@@ -221,9 +221,9 @@ pub enum Stop {
 }
 
 /// What refused the collapses that were left when a run stopped with
-/// [`Stop::NoValidCollapse`], counted over its last pass: the one that tried every
-/// remaining proposal, and the alternatives of each, and applied none. All 0 for any
-/// other stop.
+/// [`Stop::NoValidCollapse`] — or, with [`Stop::ErrorBound`], the collapses under the
+/// bound — counted over its last pass: the one that tried every remaining proposal,
+/// and the alternatives of each, and applied none. All 0 for [`Stop::TargetReached`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Refusals {
     /// The link condition: the collapse would pinch the surface into a non-manifold
@@ -273,7 +273,8 @@ pub struct Simplified {
     pub target_reached: bool,
     /// Why it stopped.
     pub stop: Stop,
-    /// What held it back, when it stopped with [`Stop::NoValidCollapse`].
+    /// What held it back, when it stopped with [`Stop::NoValidCollapse`] or, under the
+    /// error bound, [`Stop::ErrorBound`].
     pub refused: Refusals,
 }
 
