@@ -41,7 +41,12 @@ pub struct SimplifyArgs {
     /// Several levels in one run, each simplified from the previous: fractions of the
     /// original's triangles, decreasing (e.g. 0.5,0.25,0.1). On a scene of many objects
     /// each level's triangles are shared by error, as with `--triangles`.
-    #[arg(long, group = "target", value_delimiter = ',')]
+    #[arg(
+        long,
+        group = "target",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
     pub lods: Option<Vec<f32>>,
     /// With `--ratio` or `--lods` on a scene: keep the fraction of every object's own
     /// triangles instead of sharing the scene's by error. Each object then loses as much

@@ -650,6 +650,11 @@ fn simplify_refuses_out_of_range_numbers_and_missing_folders_in_one_line() {
             "-5",
             "--crease-angle is -5, expected degrees in 0..=180",
         ),
+        (
+            "--lods",
+            "-0.5,0.2",
+            "--lods needs decreasing fractions between 0 and 1, e.g. 0.5,0.25,0.1",
+        ),
     ] {
         let output = meshwalk(&["simplify", CAMPUS, &out, flag, value]);
         assert_eq!(output.status.code(), Some(1), "{flag} {value}");
