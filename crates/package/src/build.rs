@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use sha2::{Digest, Sha256};
 
 use crate::config::{check_lod_ratios, SceneConfig, UpName};
-use crate::inputs::{gather, load_all, merge, PackScene};
+use crate::inputs::{gather, load_all, merge, unmatched_objects, PackScene};
 use crate::layout::{encode, material_entry, plan, Bundle};
 use crate::lod::{chain, Level};
 use crate::manifest::{
@@ -48,10 +48,19 @@ pub fn build_site(
         _ => UpAxis::Y,
     });
     progress.start(Stage::Load, gathered.models.len() as u64);
-    let (scenes, warnings) =
+    let (scenes, mut warnings) =
         load_all(&gathered.models, up, options.asset_root.as_deref(), &|| {
             progress.advance(Stage::Load, 1)
         })?;
+    if let Some(path) = &gathered.config {
+        // A misspelt name would otherwise leave its object as it was without a word.
+        warnings.extend(unmatched_objects(&scenes, &config).map(|name| {
+            format!(
+                "{}: [objects.\"{name}\"] names no object of the models",
+                path.display()
+            )
+        }));
+    }
     let scene = merge(scenes, &config);
     run(scene, &config, options, inputs, warnings, started, progress)
 }

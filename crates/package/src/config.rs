@@ -177,11 +177,15 @@ pub enum ConfigError {
         source: std::io::Error,
     },
     /// It is not valid TOML or has fields this version does not know.
-    #[error("{path}: {message}")]
+    #[error("{path}:{line}: column {column}: {message}")]
     Parse {
         /// The file.
         path: String,
-        /// The parser's message, with line and column.
+        /// Where, from 1.
+        line: usize,
+        /// Where on the line, in characters from 1.
+        column: usize,
+        /// The parser's message.
         message: String,
     },
     /// A value out of range.
@@ -207,9 +211,18 @@ impl SceneConfig {
 
     /// Parses and checks `text`; `name` names it in errors.
     pub fn parse(text: &str, name: &str) -> Result<SceneConfig, ConfigError> {
-        let config: SceneConfig = toml::from_str(text).map_err(|e| ConfigError::Parse {
-            path: name.into(),
-            message: e.to_string().trim_end().to_owned(),
+        let config: SceneConfig = toml::from_str(text).map_err(|e| {
+            // The parser's own message spans several lines (the line quoted, a caret
+            // under the place); one line that names the place says the same.
+            let at = e.span().map_or(0, |span| span.start.min(text.len()));
+            let before = text.get(..at).unwrap_or_default();
+            let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+            ConfigError::Parse {
+                path: name.into(),
+                line: before.matches('\n').count() + 1,
+                column: before[line_start..].chars().count() + 1,
+                message: e.message().trim_end().replace('\n', " "),
+            }
         })?;
         config.check().map_err(|message| ConfigError::Invalid {
             path: name.into(),
@@ -341,7 +354,21 @@ mod tests {
     #[test]
     fn unknown_fields_and_bad_ratios_are_refused_with_the_file_name() {
         let error = SceneConfig::parse("colour = 3", "a/scene.toml").unwrap_err();
-        assert!(error.to_string().starts_with("a/scene.toml:"), "{error}");
+        assert!(
+            error
+                .to_string()
+                .starts_with("a/scene.toml:1: column 1: unknown field `colour`"),
+            "{error}"
+        );
+        // One line that names the place, not the parser's quoted line and caret.
+        let error = SceneConfig::parse("up = \"z\"\neye_height_m = \"tall\"", "e/scene.toml")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(error.lines().count(), 1, "{error}");
+        assert!(
+            error.starts_with("e/scene.toml:2: column 16: invalid type: string \"tall\""),
+            "{error}"
+        );
         let error = SceneConfig::parse("lod_ratios = [0.2, 0.5]", "b").unwrap_err();
         assert!(error.to_string().contains("must decrease"), "{error}");
     }

@@ -160,6 +160,18 @@ pub(crate) fn load_all(
     Ok((scenes, warnings))
 }
 
+/// The names under `config`'s `[objects]` that no object of `scenes` has, in order.
+pub(crate) fn unmatched_objects<'a>(
+    scenes: &'a [Scene],
+    config: &'a SceneConfig,
+) -> impl Iterator<Item = &'a str> {
+    config.objects.keys().map(String::as_str).filter(|name| {
+        !(scenes.iter())
+            .flat_map(|s| &s.objects)
+            .any(|o| o.name == *name)
+    })
+}
+
 /// Merges `scenes` into one model frame: metres (the config's `meters_per_unit`
 /// replacing each scene's own when set), recentred on the first scene's origin, every
 /// transform applied; then renames and describes objects as the config says.

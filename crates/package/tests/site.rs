@@ -349,6 +349,37 @@ fn unchanged_inputs_are_reused_and_a_changed_input_rebuilds() {
     assert_ne!(optimal.manifest.build.key, again.manifest.build.key);
 }
 
+/// `scene.toml` renames and describes the objects it names, and warns of a name that
+/// matches none (a typo would otherwise leave its object as it was without a word).
+#[test]
+fn scene_toml_describes_its_objects_and_warns_of_a_name_that_matches_none() {
+    let work = TempDir::new("config-names");
+    let model = work.path().join("campus.obj");
+    std::fs::copy(CAMPUS_MINI, &model).unwrap();
+    let config = work.path().join("scene.toml");
+    std::fs::write(
+        &config,
+        "[objects.\"Libary\"]\ndescription = \"misspelt\"\n[objects.\"Library\"]\ndescription = \"Books\"\n",
+    )
+    .unwrap();
+    let site = work.path().join("site");
+    let report = build_site(&[model, config.clone()], &options(&site), &NoProgress).unwrap();
+    let library = (report.manifest.objects.iter())
+        .find(|o| o.name == "Library")
+        .unwrap();
+    assert_eq!(library.description.as_deref(), Some("Books"));
+    let about_names: Vec<&String> = (report.warnings.iter())
+        .filter(|w| w.contains("[objects."))
+        .collect();
+    assert_eq!(
+        about_names,
+        [&format!(
+            "{}: [objects.\"Libary\"] names no object of the models",
+            config.display()
+        )]
+    );
+}
+
 #[test]
 fn a_failed_build_leaves_no_manifest_and_foreign_files_survive() {
     let work = TempDir::new("fail");
