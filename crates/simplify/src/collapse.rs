@@ -1633,10 +1633,10 @@ impl Engine {
         self.reseat(input_indices);
         self.compact();
         Outcome {
-            refused: if stop == Stop::NoValidCollapse || stop == Stop::ErrorBound {
-                self.refusals
-            } else {
+            refused: if stop == Stop::TargetReached {
                 Refusals::default()
+            } else {
+                self.refusals
             },
             moved: if self.optimal {
                 self.position
