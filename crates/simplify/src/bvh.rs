@@ -1,5 +1,5 @@
 //! A small bounding-volume hierarchy over triangles for exact closest-point queries
-//! (what [`crate::compare`] needs): flat arrays, built once by median splits, queried
+//! (what [`crate::compare()`] needs): flat arrays, built once by median splits, queried
 //! with an explicit stack, nearer child first. Two queries: the distance alone, and the
 //! nearest triangles with where on them the closest point lies (for the texture
 //! coordinates there).

@@ -29,7 +29,7 @@
 //! assert!(result.error < 1e-6);
 //! ```
 //!
-//! [`compare`] measures the result: symmetric Hausdorff and mean surface distance
+//! [`compare()`] measures the result: symmetric Hausdorff and mean surface distance
 //! between two meshes (seeded Metro-style sampling, exact point-to-triangle distances).
 //! [`lod_chain`] makes several levels in one run, each from the previous.
 //! [`progressive`] records the collapses as a stream of vertex splits that refines the
@@ -37,10 +37,11 @@
 //!
 //! Modules, one algorithm each: `weld` (position-welded working topology, flat fans),
 //! `quadric` (plane quadrics, eq. 1–5), `classify` (feature edges and vertex kinds),
-//! `collapse` (passes of sorted proposals, safety tests, the collapse itself),
-//! `reseat` (after a run, each region's kept vertex re-chosen among the input vertices
-//! it merged), `orientation` (the strict test against the input's nearest face), `bvh`
-//! (closest point on triangles) and `compare` (surface distance).
+//! `collapse` (passes of sorted proposals: their costs, the safety tests and the loop in
+//! its `cost`, `validity` and `pass`), `reseat` (after a run, each region's kept vertex
+//! re-chosen among the input vertices it merged), `orientation` (the strict test against
+//! the input's nearest face), `bvh` (closest point on triangles) and `compare` (surface
+//! distance).
 
 mod bvh;
 mod classify;
@@ -656,7 +657,7 @@ impl Progressive {
 /// In each [`Simplified`]: `mesh` is the level, `vertex_origin` and `source_triangle`
 /// name vertices and triangles of the *original* `mesh`, `error` is the sum of the
 /// chain's step errors up to this level, each rescaled to the original's bbox diagonal
-/// (a bound-like figure, not a measurement: use [`compare`] against the original for
+/// (a bound-like figure, not a measurement: use [`compare()`] against the original for
 /// that), and `target_reached` / `stop` are this level's own.
 pub fn lod_chain(
     mesh: &IndexedMesh,
