@@ -76,9 +76,16 @@ pub struct CampusOptions {
     pub seed: u64,
     /// Scales the number of trees and the tessellation of curved things and of the
     /// ground; 1 is the demo (about 1.3 M triangles). Below ½ windows lose their frames
-    /// (for fast tests); buildings keep their layout at every detail.
+    /// (for fast tests); buildings keep their layout at every detail. Held to
+    /// [`MIN_DETAIL`]..=[`MAX_DETAIL`]; NaN is the demo's 1.
     pub detail: f64,
 }
+
+/// The lowest campus detail: a few trees, coarse curves.
+pub const MIN_DETAIL: f64 = 0.01;
+
+/// The highest campus detail: about four times the demo's triangles.
+pub const MAX_DETAIL: f64 = 4.0;
 
 impl Default for CampusOptions {
     fn default() -> Self {
@@ -137,7 +144,11 @@ pub struct Campus {
 /// Generates the campus; the same options always give the same scene, bit for bit.
 #[must_use]
 pub fn generate(options: &CampusOptions) -> Campus {
-    let detail = options.detail.clamp(0.01, 4.0);
+    let detail = if options.detail.is_nan() {
+        1.0
+    } else {
+        options.detail.clamp(MIN_DETAIL, MAX_DETAIL)
+    };
     let rng = Rng::new(options.seed);
     let mut builder = SceneBuilder {
         materials: palette::materials(),

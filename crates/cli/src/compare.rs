@@ -61,7 +61,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         seed: args.seed,
     };
     let result = compare(&a, &surface(&other), &options);
-    let diagonal = a.aabb().diagonal();
+    let diagonal = result.diagonal;
     let uv = result.uv_a_to_b.zip(result.uv_b_to_a);
     if args.json {
         let side = |s: OneSided| serde_json::json!({ "mean": s.mean, "max": s.max });
@@ -80,16 +80,17 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         println!("{report}");
     } else {
         println!(
-            "Hausdorff {:.4} % of the diagonal ({:.6} units), mean {:.4} %",
+            "Hausdorff {:.4} % of the diagonal ({} units), mean {:.4} %",
             100.0 * result.hausdorff,
-            result.hausdorff * diagonal,
+            length(result.in_units(result.hausdorff)),
             100.0 * result.mean
         );
         println!(
-            "  reference → other {:.4} %, other → reference {:.4} %, {} samples, diagonal {diagonal:.6}",
+            "  reference → other {:.4} %, other → reference {:.4} %, {} samples, diagonal {}",
             100.0 * result.a_to_b.max,
             100.0 * result.b_to_a.max,
-            result.a_to_b.samples + result.b_to_a.samples
+            result.a_to_b.samples + result.b_to_a.samples,
+            length(diagonal)
         );
         if let Some((ab, ba)) = uv {
             println!(
@@ -99,4 +100,14 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// A length in the model's units: six decimals for the sizes models come in, scientific
+/// notation far outside them (a city in millimetres, or a model at 10³⁰).
+fn length(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e7).contains(&x.abs()) {
+        format!("{x:.6}")
+    } else {
+        format!("{x:.6e}")
+    }
 }

@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 use clap::Args;
-use meshwalk_campus::{generate, Campus, CampusOptions};
+use meshwalk_campus::{generate, Campus, CampusOptions, MAX_DETAIL, MIN_DETAIL};
 use meshwalk_package::config::{GeoConfig, SpawnConfig};
 use meshwalk_package::{build_scene_site, SceneConfig};
 use meshwalk_serve::{DEFAULT_HOST, DEFAULT_PORT};
@@ -30,8 +30,18 @@ pub struct DemoArgs {
     #[arg(long, default_value_t = DEFAULT_PORT)]
     pub port: u16,
     /// Campus detail: 1 is the demo (about 1.4 M triangles); lower is faster.
-    #[arg(long, default_value_t = 1.0, hide = true)]
+    #[arg(long, default_value_t = 1.0, hide = true, value_parser = parse_detail)]
     pub detail: f64,
+}
+
+fn parse_detail(value: &str) -> Result<f64, String> {
+    let range = MIN_DETAIL..=MAX_DETAIL;
+    match value.parse::<f64>() {
+        Ok(detail) if range.contains(&detail) => Ok(detail),
+        _ => Err(format!(
+            "the campus detail is a number from {MIN_DETAIL} to {MAX_DETAIL} (1 is the demo)"
+        )),
+    }
 }
 
 pub fn run(args: &DemoArgs) -> anyhow::Result<()> {

@@ -45,7 +45,8 @@ pub struct SimplifyArgs {
         long,
         group = "target",
         value_delimiter = ',',
-        allow_hyphen_values = true
+        allow_hyphen_values = true,
+        value_parser = parse_lod_ratio
     )]
     pub lods: Option<Vec<f32>>,
     /// With `--ratio` or `--lods` on a scene: keep the fraction of every object's own
@@ -177,6 +178,20 @@ pub fn run(args: &SimplifyArgs) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// One of `--lods`' fractions. The option takes values that start with a hyphen (so that
+/// a negative fraction reaches [`check_lod_ratios`]), and with them the next option when
+/// `--lods` was left without its list.
+fn parse_lod_ratio(value: &str) -> Result<f32, String> {
+    if value.starts_with("--") {
+        return Err(format!(
+            "--lods needs its fractions before the next option, e.g. --lods 0.5,0.25,0.1 {value}"
+        ));
+    }
+    value
+        .parse()
+        .map_err(|_| "--lods takes fractions, e.g. 0.5,0.25,0.1".to_string())
 }
 
 fn check_lod_ratios(ratios: &[f32]) -> anyhow::Result<()> {

@@ -621,6 +621,34 @@ fn simplify_rejects_rising_levels() {
     );
 }
 
+/// `--lods` takes values that start with a hyphen (a negative fraction is refused by
+/// range), so an option right after it is read as its value: the error says to give
+/// the fractions first, not only that `--force` is an invalid value.
+#[test]
+fn simplify_says_lods_needs_its_fractions_before_the_next_option() {
+    let output = meshwalk(&["simplify", CAMPUS, "x.glb", "--lods", "--force"]);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(
+        stderr(&output).contains("--lods needs its fractions before the next option"),
+        "{}",
+        stderr(&output)
+    );
+}
+
+/// The campus detail is a number in range; NaN went through `clamp` untouched.
+#[test]
+fn demo_refuses_a_detail_out_of_range() {
+    for detail in ["nan", "0", "5", "inf"] {
+        let output = meshwalk(&["demo", "--no-serve", "--detail", detail, "-o", "x"]);
+        assert_eq!(output.status.code(), Some(2), "{detail}");
+        assert!(
+            stderr(&output).contains("the campus detail is a number from 0.01 to 4"),
+            "{detail}: {}",
+            stderr(&output)
+        );
+    }
+}
+
 /// A negative number is a value out of range, not an unknown flag: the one line says
 /// which option and what it expects, and nothing is written; a missing output folder
 /// is refused before the work too.
@@ -685,6 +713,41 @@ fn compare_refuses_a_sample_count_past_its_cap() {
     assert!(
         message.contains("99999999999 is not in 0..=10000000"),
         "{message}"
+    );
+}
+
+/// A model at 10³⁰ has a diagonal of 1.7·10³⁰, whose f32 square overflowed: the report
+/// said "inf units" and its JSON a null diagonal. The units follow the figures.
+#[test]
+fn compare_reports_a_huge_model_in_finite_units() {
+    let dir = TempDir::new("compare-huge");
+    let tetrahedron = |top: &str| {
+        format!(
+            "v 0 0 0\nv 1e30 0 0\nv 0 1e30 0\nv 0 0 {top}\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+        )
+    };
+    let (a, b) = (dir.join("a.obj"), dir.join("b.obj"));
+    std::fs::write(&a, tetrahedron("1e30")).unwrap();
+    std::fs::write(&b, tetrahedron("1.1e30")).unwrap();
+    let report = compare_report(&a, &b);
+    let diagonal = report["diagonal"].as_f64().unwrap();
+    assert!(
+        (diagonal / 3f64.sqrt() / 1e30 - 1.0).abs() < 1e-6,
+        "{report}"
+    );
+    let output = meshwalk(&["compare", &a, &b]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let text = stdout(&output);
+    let units: f64 = (text.split_once("% of the diagonal (").unwrap().1)
+        .split_once(" units")
+        .unwrap()
+        .0
+        .parse()
+        .unwrap();
+    let hausdorff = report["hausdorff"].as_f64().unwrap();
+    assert!(
+        (units / (hausdorff * diagonal) - 1.0).abs() < 1e-5,
+        "{text}"
     );
 }
 

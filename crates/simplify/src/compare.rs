@@ -68,6 +68,9 @@ pub struct Comparison {
     pub uv_a_to_b: Option<OneSided>,
     /// The same from `b`'s samples to `a`.
     pub uv_b_to_a: Option<OneSided>,
+    /// `a`'s bbox diagonal, in `a`'s units (in f64: a model at 10³⁰ has one, whose f32
+    /// square overflows).
+    pub diagonal: f64,
 }
 
 /// Compares the surfaces of `a` and `b` (see the module documentation).
@@ -79,11 +82,7 @@ pub fn compare(a: &IndexedMesh, b: &IndexedMesh, options: &CompareOptions) -> Co
     } else {
         (aabb.max.as_dvec3() - aabb.min.as_dvec3()).length()
     };
-    let scale = if diagonal > 0.0 && diagonal.is_finite() {
-        1.0 / diagonal
-    } else {
-        1.0
-    };
+    let scale = 1.0 / unit_length(diagonal);
     // Seam ties: a closest point on the other chart's side of a seam is the same edge
     // point computed from another triangle, so its distance differs by rounding only, a
     // few 10⁻¹⁴ of the coordinates involved (the turned seam tests see such ties).
@@ -117,6 +116,25 @@ pub fn compare(a: &IndexedMesh, b: &IndexedMesh, options: &CompareOptions) -> Co
         b_to_a,
         uv_a_to_b,
         uv_b_to_a,
+        diagonal,
+    }
+}
+
+impl Comparison {
+    /// A distance of this comparison (a fraction of the diagonal) in `a`'s units.
+    #[must_use]
+    pub fn in_units(&self, fraction: f32) -> f64 {
+        f64::from(fraction) * unit_length(self.diagonal)
+    }
+}
+
+/// The length that distances are fractions of: the diagonal, or 1 (absolute units) when
+/// that is 0 or not finite.
+fn unit_length(diagonal: f64) -> f64 {
+    if diagonal > 0.0 && diagonal.is_finite() {
+        diagonal
+    } else {
+        1.0
     }
 }
 
