@@ -62,6 +62,16 @@ pub fn build_site(
         }));
     }
     let scene = merge(scenes, &config);
+    if let (Some(path), Some(spawn)) = (&gathered.config, config.spawn) {
+        if let Some(distance) = scene.spawn_far_outside(scene.to_model(spawn.position)) {
+            let [x, y, z] = spawn.position;
+            warnings.push(format!(
+                "{}: [spawn] at ({x}, {y}, {z}) is {distance:.0} m outside the models: the \
+                 walker starts in empty space (is it in the first model's units and frame?)",
+                path.display()
+            ));
+        }
+    }
     run(scene, &config, options, inputs, warnings, started, progress)
 }
 
@@ -315,10 +325,7 @@ fn pick_index(scene: &PackScene, levels: &[Vec<Level>]) -> Result<CollisionIndex
             }
         })
         .collect();
-    let bounds = scene
-        .objects
-        .iter()
-        .fold(Aabb::EMPTY, |b, o| b.union(&o.mesh.aabb()));
+    let bounds = scene.bounds();
     let size = bounds.size();
     let height = if size.y.is_finite() {
         size.y.max(1.0) + 1.0
@@ -494,11 +501,7 @@ fn assemble(
             }
         })
         .collect();
-    let to_model = |p: [f64; 3]| -> [f32; 3] {
-        let p = meshwalk_geom::DVec3::from_array(p) * scene.source_meters_per_unit
-            - scene.source_origin_m;
-        p.as_vec3().to_array()
-    };
+    let to_model = |p: [f64; 3]| scene.to_model(p).to_array();
     let georeference = config.georeference.map(|g| Georeference {
         latitude_deg: g.latitude_deg,
         longitude_deg: g.longitude_deg,

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use meshwalk_geom::{DVec3, Mat3, Mat4, Vec3};
+use meshwalk_geom::{Aabb, DVec3, Mat3, Mat4, Vec3};
 use meshwalk_io::{Format, LoadOptions};
 use meshwalk_mesh::{IndexedMesh, Material, Scene, UpAxis};
 use rayon::prelude::*;
@@ -127,6 +127,38 @@ pub(crate) struct PackScene {
     pub source_origin_m: DVec3,
     /// Metres per unit of the first source: the unit `scene.toml`'s coordinates are in.
     pub source_meters_per_unit: f64,
+}
+
+/// A `[spawn]` closer to the models than this is never said to be far from them (see
+/// [`PackScene::spawn_far_outside`]), whatever their size: a street or a square around
+/// a single building.
+const SPAWN_SLACK_M: f32 = 100.0;
+
+impl PackScene {
+    /// The bounds of every object, model frame.
+    pub fn bounds(&self) -> Aabb {
+        (self.objects.iter()).fold(Aabb::EMPTY, |b, o| b.union(&o.mesh.aabb()))
+    }
+
+    /// A point of `scene.toml`'s frame (the first source's units and coordinates) in the
+    /// model frame.
+    pub fn to_model(&self, p: [f64; 3]) -> Vec3 {
+        (DVec3::from_array(p) * self.source_meters_per_unit - self.source_origin_m).as_vec3()
+    }
+
+    /// How far (metres) the model-frame point `spawn` lies outside the models, when that
+    /// is more than the models' own size and [`SPAWN_SLACK_M`]: a walker put there
+    /// stands in empty space, out of sight of everything (a coordinate in the wrong
+    /// unit, or in a frame other than the first model's).
+    pub fn spawn_far_outside(&self, spawn: Vec3) -> Option<f32> {
+        let bounds = self.bounds();
+        if bounds.is_empty() {
+            return None;
+        }
+        let outside = (bounds.min - spawn).max(spawn - bounds.max).max(Vec3::ZERO);
+        let distance = outside.length();
+        (distance > SPAWN_SLACK_M.max(bounds.size().max_element())).then_some(distance)
+    }
 }
 
 /// Loads every model (in parallel, results in input order) with `up` and `asset_root`;

@@ -380,6 +380,42 @@ fn scene_toml_describes_its_objects_and_warns_of_a_name_that_matches_none() {
     );
 }
 
+/// A `[spawn]` far outside the models (a coordinate in millimetres, or in another
+/// frame) is kept as asked but warned of; one on or near them is not.
+#[test]
+fn scene_toml_warns_of_a_spawn_far_outside_the_models() {
+    let work = TempDir::new("config-spawn");
+    let model = work.path().join("campus.obj");
+    std::fs::copy(CAMPUS_MINI, &model).unwrap();
+    let config = work.path().join("scene.toml");
+    let site = work.path().join("site");
+    let about_spawn = |position: &str| {
+        std::fs::write(&config, format!("[spawn]\nposition = {position}\n")).unwrap();
+        let report = build_site(
+            &[model.clone(), config.clone()],
+            &options(&site),
+            &NoProgress,
+        )
+        .unwrap();
+        let warnings: Vec<String> = (report.warnings.into_iter())
+            .filter(|w| w.contains("[spawn]"))
+            .collect();
+        (warnings, report.manifest.spawn.position)
+    };
+    let (near, _) = about_spawn("[0.0, 0.0, 40.0]");
+    assert_eq!(near, Vec::<String>::new());
+    let (far, position) = about_spawn("[1e9, 0.0, 0.0]");
+    assert_eq!(position[0], 1e9, "kept as asked");
+    assert_eq!(far.len(), 1, "{far:?}");
+    assert!(
+        far[0].starts_with(&format!(
+            "{}: [spawn] at (1000000000, 0, 0) is ",
+            config.display()
+        )) && far[0].contains(" m outside the models"),
+        "{far:?}"
+    );
+}
+
 #[test]
 fn a_failed_build_leaves_no_manifest_and_foreign_files_survive() {
     let work = TempDir::new("fail");
