@@ -39,10 +39,10 @@ row() { awk -v n="$1" -v c="${2:-0}" 'BEGIN { printf "| %s | %.1fM |\n", n, c / 
 if [ "${models[0]:-}" = --parts ]; then
   [ ${#models[@]} -eq 3 ] || { echo "usage: $0 --parts MODEL RATIO" >&2; exit 2; }
   profile "${models[1]}" "${models[2]}"
-  run=$(count "collapse::Engine::run [")
-  valid=$(count "collapse::Engine::valid [")
+  run=$(count "collapse::Engine>::run [")
+  valid=$(count "collapse::Engine>::valid [")
   commit=$(count "collapse::Engine::commit [")
-  lift=$(count "collapse::Engine::lift_of [")
+  lift=$(count "collapse::Engine>::lift_of [")
   reseat=$(count "reseat::Regions::reseat [")
   new=$(count "collapse::Engine::new [")
   classify=$(count "classify::classify [")
