@@ -54,7 +54,12 @@ impl SiteArgs {
     /// Build options for `site`, with the viewer resolved.
     pub fn options(&self, site: &Path) -> anyhow::Result<BuildOptions> {
         let viewer = match &self.viewer {
-            Some(dir) if dir.is_dir() => Some(dir.clone()),
+            Some(dir) if dir.join("index.html").is_file() => Some(dir.clone()),
+            Some(dir) if dir.is_dir() => anyhow::bail!(
+                "--viewer {}: no index.html, so not a built viewer (`npm run build` in web/ \
+                 makes web/dist)",
+                dir.display()
+            ),
             Some(dir) => anyhow::bail!("--viewer {}: not a folder", dir.display()),
             None => default_viewer(),
         };
@@ -71,7 +76,8 @@ impl SiteArgs {
 /// has one (`target/release/meshwalk` sits two levels below the workspace).
 fn default_viewer() -> Option<PathBuf> {
     let relative = Path::new("web").join("dist");
-    if relative.is_dir() {
+    let built = |dist: &Path| dist.join("index.html").is_file();
+    if built(&relative) {
         return Some(relative);
     }
     let executable = std::env::current_exe().ok()?;
@@ -79,7 +85,7 @@ fn default_viewer() -> Option<PathBuf> {
         .ancestors()
         .skip(1)
         .map(|a| a.join(&relative))
-        .find(|candidate| candidate.is_dir())
+        .find(|candidate| built(candidate))
 }
 
 pub fn run(args: &BuildArgs) -> anyhow::Result<()> {

@@ -15,13 +15,16 @@ fn text(bytes: &[u8]) -> String {
 fn build_writes_a_site_prints_a_summary_and_reuses_it_when_unchanged() {
     let dir = TempDir::new("mini");
     let site = dir.join("site");
+    let viewer = dir.join("viewer");
+    std::fs::create_dir_all(&viewer).unwrap();
+    std::fs::write(Path::new(&viewer).join("index.html"), "<!doctype html>").unwrap();
     let output = meshwalk(&[
         "build",
         "examples/models/campus-mini.obj",
         "-o",
         &site,
         "--viewer",
-        &dir.join(""),
+        &viewer,
     ]);
     assert!(output.status.success(), "{}", text(&output.stderr));
     let summary = text(&output.stdout);
@@ -73,6 +76,48 @@ fn without_a_viewer_the_site_gets_a_page_saying_so() {
             "{page}"
         );
     }
+}
+
+/// A folder of the user's is not a site to write into, nor is any folder a viewer: each
+/// is refused in one line before the work, and nothing of theirs is touched.
+#[test]
+fn a_folder_of_the_users_is_neither_a_site_nor_a_viewer() {
+    let dir = TempDir::new("users");
+    let pages = dir.join("pages");
+    std::fs::create_dir_all(&pages).unwrap();
+    std::fs::write(Path::new(&pages).join("index.html"), "my page").unwrap();
+    let output = meshwalk(&["build", "examples/models/campus-mini.obj", "-o", &pages]);
+    assert_eq!(output.status.code(), Some(1));
+    let message = text(&output.stderr);
+    assert!(
+        message.ends_with(&format!(
+            "error: cannot build {pages}: {pages} holds files but no meshwalk site (no \
+             manifest.json): build into a new or empty folder\n"
+        )),
+        "{message}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(Path::new(&pages).join("index.html")).unwrap(),
+        "my page"
+    );
+    let models = dir.join("models");
+    std::fs::create_dir_all(&models).unwrap();
+    let site = dir.join("site");
+    let output = meshwalk(&[
+        "build",
+        "examples/models/campus-mini.obj",
+        "-o",
+        &site,
+        "--viewer",
+        &models,
+    ]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(
+        text(&output.stderr).contains("no index.html, so not a built viewer"),
+        "{}",
+        text(&output.stderr)
+    );
+    assert!(!Path::new(&site).exists());
 }
 
 #[test]

@@ -38,6 +38,7 @@ pub fn build_site(
     progress: &dyn Progress,
 ) -> Result<BuildReport, BuildError> {
     let started = Instant::now();
+    site::check_site_folder(&options.site)?;
     let gathered = gather(inputs, &options.site)?;
     let config = match &gathered.config {
         Some(path) => SceneConfig::read(path)?,
@@ -84,6 +85,7 @@ pub fn build_scene_site(
     progress: &dyn Progress,
 ) -> Result<BuildReport, BuildError> {
     let started = Instant::now();
+    site::check_site_folder(&options.site)?;
     progress.start(Stage::Load, 1);
     let scene = merge(vec![scene], config);
     progress.advance(Stage::Load, 1);
@@ -128,7 +130,11 @@ fn run(
     let mut times = vec![(Stage::Load, started.elapsed())];
 
     if options.clean {
-        site::check_clean(&options.site, inputs)?;
+        // What the build reads must survive the emptying.
+        let read = (inputs.iter())
+            .chain(&options.viewer)
+            .chain(&options.asset_root);
+        site::check_clean(&options.site, read)?;
     } else if !options.force {
         if let Some(previous) = site::read_manifest(&options.site) {
             if previous.build.key == key && site::intact(&options.site, &previous) {
@@ -603,12 +609,11 @@ fn write(
         path: root.clone(),
         source,
     })?;
-    let previous = site::read_manifest(root);
+    let previous = site::last_complete_manifest(root);
     if options.clean {
         site::clean(root)?;
-    } else {
-        site::retire_manifest(root)?;
     }
+    site::retire_manifest(root)?;
     let mut bytes = 0;
     for (path, content) in files {
         site::write_atomic(&root.join(path), content)?;
@@ -621,6 +626,7 @@ fn write(
     }
     let text = manifest.to_json();
     site::write_atomic(&root.join(MANIFEST_FILE), text.as_bytes())?;
+    site::finish(root)?;
     progress.advance(Stage::Write, 1);
     Ok((bytes + text.len() as u64, viewer_files))
 }

@@ -235,6 +235,15 @@ pub enum BuildError {
         /// Why.
         source: std::io::Error,
     },
+    /// The site folder is a file.
+    #[error("{}: is a file, not a site folder", .0.display())]
+    NotAFolder(PathBuf),
+    /// The site folder holds files but no meshwalk site: building would replace them.
+    #[error(
+        "{} holds files but no meshwalk site (no manifest.json): build into a new or empty folder",
+        .0.display()
+    )]
+    ForeignFolder(PathBuf),
     /// `--clean` would empty a folder that holds the inputs or the working directory.
     #[error("refusing to clean {}: it contains {}", site.display(), inside.display())]
     UnsafeClean {

@@ -1,7 +1,13 @@
 //! Writing SITE so that a manifest, when there is one, always describes complete files:
 //! the old manifest goes before any file is replaced, every file is written to a
 //! temporary name and renamed into place, and the new manifest is renamed in last.
-//! Nothing the build did not write is deleted, except with `--clean`.
+//! Nothing the build did not write is deleted, except with `--clean`, and a folder that
+//! holds files but no site is not written into at all.
+//!
+//! While a build writes, the old manifest waits under [`BUILDING_FILE`] (an empty file
+//! when there was none): an interrupted build leaves it, and it tells the next build
+//! that the folder is a site being built, and which files the last complete build
+//! wrote (for removing the stale ones).
 
 use std::path::{Path, PathBuf};
 
@@ -33,10 +39,41 @@ fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> BuildError + '_ {
     }
 }
 
+/// Where the old manifest waits while a build writes (see the module documentation).
+/// Hidden, so that `serve` never serves it.
+pub(crate) const BUILDING_FILE: &str = ".meshwalk-building";
+
 /// The manifest in `site`, if there is a readable one.
 pub(crate) fn read_manifest(site: &Path) -> Option<Manifest> {
-    let text = std::fs::read_to_string(site.join(MANIFEST_FILE)).ok()?;
+    read_manifest_file(&site.join(MANIFEST_FILE))
+}
+
+fn read_manifest_file(path: &Path) -> Option<Manifest> {
+    let text = std::fs::read_to_string(path).ok()?;
     Manifest::from_json(&text).ok()
+}
+
+/// The manifest of the last complete build of `site`: its manifest, or the one an
+/// interrupted build retired.
+pub(crate) fn last_complete_manifest(site: &Path) -> Option<Manifest> {
+    read_manifest(site).or_else(|| read_manifest_file(&site.join(BUILDING_FILE)))
+}
+
+/// Refuses to build into `site` when it is a file, or a folder that holds anything but
+/// no meshwalk site (no manifest, and no build under way): the build would replace
+/// whatever there has a site file's name (a page of the user's called `index.html`).
+pub(crate) fn check_site_folder(site: &Path) -> Result<(), BuildError> {
+    let entries = match std::fs::read_dir(site) {
+        Ok(entries) => entries,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(_) if site.exists() => return Err(BuildError::NotAFolder(site.to_path_buf())),
+        Err(e) => return Err(io_error(site)(e)),
+    };
+    let ours = read_manifest(site).is_some() || site.join(BUILDING_FILE).is_file();
+    if !ours && entries.count() > 0 {
+        return Err(BuildError::ForeignFolder(site.to_path_buf()));
+    }
+    Ok(())
 }
 
 /// Whether every file `manifest` lists is in `site` with its size and hash.
@@ -47,6 +84,9 @@ pub(crate) fn intact(site: &Path, manifest: &Manifest) -> bool {
     })
 }
 
+/// What [`write_atomic`] appends to a file's name while it writes it.
+const TEMPORARY_EXTENSION: &str = "meshwalk-tmp";
+
 /// Writes `bytes` to `path` through a temporary file in the same folder, so the path
 /// holds either its old content or all of the new.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), BuildError> {
@@ -54,7 +94,8 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), BuildError> 
         std::fs::create_dir_all(parent).map_err(io_error(parent))?;
     }
     let mut temporary = path.as_os_str().to_owned();
-    temporary.push(".meshwalk-tmp");
+    temporary.push(".");
+    temporary.push(TEMPORARY_EXTENSION);
     let temporary = PathBuf::from(temporary);
     std::fs::write(&temporary, bytes).map_err(io_error(&temporary))?;
     std::fs::rename(&temporary, path).map_err(|source| {
@@ -66,20 +107,24 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), BuildError> 
     })
 }
 
-/// Refuses to empty `site` when it is, or contains, an input or the working directory.
-pub(crate) fn check_clean(site: &Path, inputs: &[PathBuf]) -> Result<(), BuildError> {
+/// Refuses to empty `site` when it is, or contains, one of the paths the build reads
+/// (inputs, the viewer, the asset root) or the working directory.
+pub(crate) fn check_clean<'a>(
+    site: &Path,
+    read: impl Iterator<Item = &'a PathBuf>,
+) -> Result<(), BuildError> {
     let Ok(site_real) = site.canonicalize() else {
         return Ok(()); // Not there yet: nothing to clean.
     };
     let cwd = std::env::current_dir().ok();
-    for inside in inputs.iter().chain(cwd.as_ref()) {
+    for inside in read.cloned().chain(cwd) {
         if inside
             .canonicalize()
             .is_ok_and(|p| p.starts_with(&site_real))
         {
             return Err(BuildError::UnsafeClean {
                 site: site.to_path_buf(),
-                inside: inside.clone(),
+                inside,
             });
         }
     }
@@ -103,13 +148,51 @@ pub(crate) fn clean(site: &Path) -> Result<(), BuildError> {
     Ok(())
 }
 
-/// Removes the old manifest before any file it lists is replaced.
+/// Takes the old manifest out of the way before any file it lists is replaced: moved to
+/// [`BUILDING_FILE`], or if there is none, an empty one made (unless an interrupted
+/// build's is there, which still names the last complete build's files).
 pub(crate) fn retire_manifest(site: &Path) -> Result<(), BuildError> {
-    let path = site.join(MANIFEST_FILE);
-    match std::fs::remove_file(&path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io_error(&path)(e)),
-        _ => Ok(()),
+    let (manifest, building) = (site.join(MANIFEST_FILE), site.join(BUILDING_FILE));
+    match std::fs::rename(&manifest, &building) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            if !building.is_file() {
+                std::fs::write(&building, b"").map_err(io_error(&building))?;
+            }
+            Ok(())
+        }
+        Err(e) => Err(io_error(&manifest)(e)),
+        Ok(()) => Ok(()),
     }
+}
+
+/// Ends a build whose manifest is in place: the retired one goes, and so do temporary
+/// files that an interrupted write left.
+pub(crate) fn finish(site: &Path) -> Result<(), BuildError> {
+    let building = site.join(BUILDING_FILE);
+    match std::fs::remove_file(&building) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io_error(&building)(e)),
+        _ => {}
+    }
+    remove_temporaries(site)
+}
+
+/// Removes every `*.meshwalk-tmp` file under `folder` (they are only ever ours).
+fn remove_temporaries(folder: &Path) -> Result<(), BuildError> {
+    let Ok(entries) = std::fs::read_dir(folder) else {
+        return Ok(());
+    };
+    for entry in entries.filter_map(Result::ok) {
+        let path = entry.path();
+        let Ok(kind) = entry.file_type() else {
+            continue;
+        };
+        if kind.is_dir() {
+            remove_temporaries(&path)?;
+        } else if kind.is_file() && path.extension().is_some_and(|e| e == TEMPORARY_EXTENSION) {
+            std::fs::remove_file(&path).map_err(io_error(&path))?;
+        }
+    }
+    Ok(())
 }
 
 /// Removes the files `old` listed that `new` does not, and the folders that leaves

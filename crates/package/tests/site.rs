@@ -438,6 +438,20 @@ fn a_failed_build_leaves_no_manifest_and_foreign_files_survive() {
     );
     assert!(site.join("notes.txt").exists());
 
+    // The next build finishes the site, and leaves nothing of its own making but it:
+    // no retired manifest, no temporary file (one an interrupted write left).
+    std::fs::remove_dir_all(coarse).unwrap();
+    std::fs::write(site.join("lod/bundle-9.glb.meshwalk-tmp"), "half").unwrap();
+    build_site(&[CAMPUS_MINI.into()], &forced, &NoProgress).unwrap();
+    let leftovers: Vec<PathBuf> = (contents(&site).into_keys())
+        .filter(|p| {
+            let name = p.file_name().unwrap().to_string_lossy();
+            name.starts_with('.') || name.ends_with(".meshwalk-tmp")
+        })
+        .collect();
+    assert_eq!(leftovers, Vec::<PathBuf>::new());
+    assert!(site.join("notes.txt").exists());
+
     // --clean empties the site, yet refuses a site that holds the inputs.
     let clean = BuildOptions {
         clean: true,
@@ -450,6 +464,58 @@ fn a_failed_build_leaves_no_manifest_and_foreign_files_survive() {
     std::fs::copy(CAMPUS_MINI, &inside).unwrap();
     let error = build_site(&[inside], &clean, &NoProgress).unwrap_err();
     assert!(matches!(error, BuildError::UnsafeClean { .. }), "{error}");
+    // … or the viewer it copies (it deleted the viewer, then failed to copy it).
+    let viewer = site.join("dist");
+    std::fs::create_dir_all(&viewer).unwrap();
+    std::fs::write(viewer.join("index.html"), "<!doctype html>").unwrap();
+    let with_viewer = BuildOptions {
+        viewer: Some(viewer.clone()),
+        ..clean
+    };
+    let error = build_site(&[CAMPUS_MINI.into()], &with_viewer, &NoProgress).unwrap_err();
+    assert!(matches!(error, BuildError::UnsafeClean { .. }), "{error}");
+    assert!(viewer.join("index.html").exists());
+}
+
+/// A folder that holds files but no site is not built into: the build would replace
+/// a page of the user's named `index.html` (or anything else under a site file's name).
+/// A new or empty folder is fine.
+#[test]
+fn a_folder_that_holds_files_but_no_site_is_refused() {
+    let work = TempDir::new("foreign");
+    let folder = work.path().join("pages");
+    std::fs::create_dir_all(&folder).unwrap();
+    std::fs::write(folder.join("index.html"), "my page").unwrap();
+    std::fs::write(folder.join(MANIFEST_FILE), "{\"mine\": 1}").unwrap();
+    for clean in [false, true] {
+        let options = BuildOptions {
+            clean,
+            ..options(&folder)
+        };
+        let error = build_site(&[CAMPUS_MINI.into()], &options, &NoProgress).unwrap_err();
+        assert!(matches!(error, BuildError::ForeignFolder(_)), "{error}");
+        assert!(
+            error
+                .to_string()
+                .contains("holds files but no meshwalk site"),
+            "{error}"
+        );
+    }
+    assert_eq!(
+        std::fs::read_to_string(folder.join("index.html")).unwrap(),
+        "my page"
+    );
+    assert_eq!(contents(&folder).len(), 2, "nothing written");
+    let file = work.path().join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let error = build_site(&[CAMPUS_MINI.into()], &options(&file), &NoProgress).unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        format!("{}: is a file, not a site folder", file.display())
+    );
+    let empty = work.path().join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    build_site(&[CAMPUS_MINI.into()], &options(&empty), &NoProgress).unwrap();
 }
 
 #[test]
