@@ -49,10 +49,12 @@ pub fn build_site(
         _ => UpAxis::Y,
     });
     progress.start(Stage::Load, gathered.models.len() as u64);
-    let (scenes, mut warnings) =
+    let (scenes, load_warnings) =
         load_all(&gathered.models, up, options.asset_root.as_deref(), &|| {
             progress.advance(Stage::Load, 1)
         })?;
+    let mut warnings = gathered.skipped;
+    warnings.extend(load_warnings);
     if let Some(path) = &gathered.config {
         // A misspelt name would otherwise leave its object as it was without a word.
         warnings.extend(unmatched_objects(&scenes, &config).map(|name| {

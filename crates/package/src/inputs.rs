@@ -2,6 +2,7 @@
 //! package's model frame: every object's transform, the sources' units and origins
 //! baked into its vertices, so later stages and the viewer never apply a transform.
 
+use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use meshwalk_geom::{Aabb, DVec3, Mat3, Mat4, Vec3};
@@ -10,48 +11,62 @@ use meshwalk_mesh::{IndexedMesh, Material, Scene, UpAxis};
 use rayon::prelude::*;
 
 use crate::config::{SceneConfig, SCENE_FILE};
+use crate::site;
 use crate::BuildError;
 
 /// The model files and the `scene.toml` found among the inputs.
 #[derive(Debug, Default)]
 pub(crate) struct Gathered {
-    /// Model files, folders expanded in path order.
+    /// Model files, folders expanded in path order, each file once.
     pub models: Vec<PathBuf>,
     /// The one `scene.toml`, if any.
     pub config: Option<PathBuf>,
+    /// What was passed over and why, for the build's warnings.
+    pub skipped: Vec<String>,
 }
 
 /// Expands folders (recursively, in path order, skipping hidden entries) into the model
 /// files they hold. A folder's own `scene.toml` (top level only) and a `scene.toml`
 /// named directly are the scene's configuration; two of them are an error, since which
 /// one wins would be a guess.
-/// The folder `site` is never read from, so that building `.` into `./site` twice does
-/// not take the first build's GLBs for inputs.
+///
+/// Sites are never read from: the folder `site`, so that building `.` into `./site`
+/// twice does not take the first build's GLBs for inputs, and any other folder holding
+/// a site (a copy of an older one), which is said. Each file and folder is read once
+/// however many ways lead to it, so a link to a folder above it cannot loop.
 pub(crate) fn gather(inputs: &[PathBuf], site: &Path) -> Result<Gathered, BuildError> {
-    let mut gathered = Gathered::default();
-    let site = site.canonicalize().ok();
+    let mut walk = Walk {
+        site: site.canonicalize().ok(),
+        ..Walk::default()
+    };
     for input in inputs {
         let metadata = std::fs::metadata(input).map_err(|e| BuildError::Input {
             path: input.clone(),
             message: e.to_string(),
         })?;
         if metadata.is_dir() {
+            if walk.is_site(input) {
+                return Err(BuildError::Input {
+                    path: input.clone(),
+                    message: "is a site, whose files are a build's output, not models".into(),
+                });
+            }
             let config = input.join(SCENE_FILE);
             if config.is_file() {
-                set_config(&mut gathered, config)?;
+                set_config(&mut walk.gathered, config)?;
             }
-            let before = gathered.models.len();
-            walk(input, site.as_deref(), &mut gathered.models)?;
-            if gathered.models.len() == before {
+            let before = walk.gathered.models.len();
+            walk.folder(input)?;
+            if walk.gathered.models.len() == before {
                 return Err(BuildError::Input {
                     path: input.clone(),
                     message: "holds no model file (.obj, .3ds, .gltf, .glb, .ply)".into(),
                 });
             }
         } else if input.file_name().is_some_and(|n| n == SCENE_FILE) {
-            set_config(&mut gathered, input.clone())?;
+            set_config(&mut walk.gathered, input.clone())?;
         } else if Format::from_path(input).is_some() {
-            gathered.models.push(input.clone());
+            walk.model(input.clone());
         } else {
             return Err(BuildError::Input {
                 path: input.clone(),
@@ -61,10 +76,10 @@ pub(crate) fn gather(inputs: &[PathBuf], site: &Path) -> Result<Gathered, BuildE
             });
         }
     }
-    if gathered.models.is_empty() {
+    if walk.gathered.models.is_empty() {
         return Err(BuildError::NoModels);
     }
-    Ok(gathered)
+    Ok(walk.gathered)
 }
 
 fn set_config(gathered: &mut Gathered, path: PathBuf) -> Result<(), BuildError> {
@@ -81,31 +96,86 @@ fn set_config(gathered: &mut Gathered, path: PathBuf) -> Result<(), BuildError> 
     Ok(())
 }
 
-fn walk(folder: &Path, site: Option<&Path>, models: &mut Vec<PathBuf>) -> Result<(), BuildError> {
-    if site.is_some_and(|site| folder.canonicalize().is_ok_and(|f| f == site)) {
-        return Ok(());
+/// [`gather`]'s state: what it found, and the real paths it has read.
+#[derive(Default)]
+struct Walk {
+    gathered: Gathered,
+    site: Option<PathBuf>,
+    folders: HashSet<PathBuf>,
+    /// Real path of each model taken → the path it was taken as.
+    files: HashMap<PathBuf, PathBuf>,
+}
+
+impl Walk {
+    /// Whether `folder` is the site being built or holds another.
+    fn is_site(&self, folder: &Path) -> bool {
+        let real = folder.canonicalize().ok();
+        (real.is_some() && real == self.site)
+            || site::read_manifest(folder).is_some()
+            || folder.join(site::BUILDING_FILE).is_file()
     }
-    let entries = std::fs::read_dir(folder).map_err(|e| BuildError::Input {
-        path: folder.to_path_buf(),
-        message: e.to_string(),
-    })?;
-    let mut paths: Vec<PathBuf> = entries
-        .filter_map(Result::ok)
-        .map(|e| e.path())
-        .filter(|p| {
-            !p.file_name()
-                .is_some_and(|n| n.to_string_lossy().starts_with('.'))
-        })
-        .collect();
-    paths.sort();
-    for path in paths {
-        if path.is_dir() {
-            walk(&path, site, models)?;
-        } else if Format::from_path(&path).is_some() {
-            models.push(path);
+
+    fn folder(&mut self, folder: &Path) -> Result<(), BuildError> {
+        let real = folder.canonicalize().map_err(|e| BuildError::Input {
+            path: folder.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        if !self.folders.insert(real) {
+            return Ok(()); // Reached again through a link.
+        }
+        let entries = std::fs::read_dir(folder).map_err(|e| BuildError::Input {
+            path: folder.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let mut paths: Vec<PathBuf> = entries
+            .filter_map(Result::ok)
+            .map(|e| e.path())
+            .filter(|p| {
+                !p.file_name()
+                    .is_some_and(|n| n.to_string_lossy().starts_with('.'))
+            })
+            .collect();
+        paths.sort();
+        for path in paths {
+            if path.is_dir() {
+                if self.is_site(&path) {
+                    self.skip_site(&path);
+                } else {
+                    self.folder(&path)?;
+                }
+            } else if Format::from_path(&path).is_some() {
+                self.model(path);
+            }
+        }
+        Ok(())
+    }
+
+    fn skip_site(&mut self, folder: &Path) {
+        let real = folder.canonicalize().ok();
+        if real.is_some() && real == self.site {
+            return; // The output: never an input, and no news.
+        }
+        self.gathered.skipped.push(format!(
+            "{}: skipped, a site (its files are a build's output, not models)",
+            folder.display()
+        ));
+    }
+
+    /// Takes the model file `path` unless the same file was taken already.
+    fn model(&mut self, path: PathBuf) {
+        let real = path.canonicalize().unwrap_or_else(|_| path.clone());
+        match self.files.get(&real) {
+            Some(first) => self.gathered.skipped.push(format!(
+                "{}: skipped, the same file as {}",
+                path.display(),
+                first.display()
+            )),
+            None => {
+                self.files.insert(real, path.clone());
+                self.gathered.models.push(path);
+            }
         }
     }
-    Ok(())
 }
 
 /// One object in the model frame.

@@ -416,6 +416,59 @@ fn scene_toml_warns_of_a_spawn_far_outside_the_models() {
     );
 }
 
+/// A models folder is read once however many ways lead into it: a link to itself or to
+/// its parent (which hung the build) adds nothing, nor does a file named twice, and a
+/// copy of an older site inside it is passed over, each with a word.
+#[cfg(unix)]
+#[test]
+fn each_model_is_read_once_and_sites_are_not_models() {
+    let work = TempDir::new("gather");
+    let models = work.path().join("models");
+    std::fs::create_dir_all(&models).unwrap();
+    let model = models.join("campus.obj");
+    std::fs::copy(CAMPUS_MINI, &model).unwrap();
+    std::os::unix::fs::symlink(".", models.join("self")).unwrap();
+    std::os::unix::fs::symlink("..", models.join("up")).unwrap();
+    let old_site = models.join("old-site");
+    build_site(std::slice::from_ref(&model), &options(&old_site), &NoProgress).unwrap();
+    let site = work.path().join("site");
+    let report = build_site(
+        &[models.clone(), model.clone()],
+        &options(&site),
+        &NoProgress,
+    )
+    .unwrap();
+    assert_eq!(
+        report.manifest.objects.len(),
+        3,
+        "campus-mini's three objects, once"
+    );
+    let skipped: Vec<&String> = (report.warnings.iter())
+        .filter(|w| w.contains("skipped"))
+        .collect();
+    assert_eq!(
+        skipped,
+        [
+            &format!(
+                "{}: skipped, a site (its files are a build's output, not models)",
+                old_site.display()
+            ),
+            &format!(
+                "{}: skipped, the same file as {}",
+                model.display(),
+                model.display()
+            ),
+        ]
+    );
+    let error = build_site(&[old_site], &options(&site), &NoProgress).unwrap_err();
+    assert!(
+        error
+            .to_string()
+            .ends_with("is a site, whose files are a build's output, not models"),
+        "{error}"
+    );
+}
+
 #[test]
 fn a_failed_build_leaves_no_manifest_and_foreign_files_survive() {
     let work = TempDir::new("fail");
