@@ -19,6 +19,13 @@ pub struct ServeArgs {
 }
 
 pub fn run(args: &ServeArgs) -> anyhow::Result<()> {
+    // Any other folder would be handed out whole, to the network with --host 0.0.0.0.
+    if args.site.is_dir() && !meshwalk_package::is_site(&args.site) {
+        anyhow::bail!(
+            "{} is not a meshwalk site (no manifest.json): give the folder `meshwalk build` wrote",
+            args.site.display()
+        );
+    }
     let options = ServeOptions {
         root: args.site.clone(),
         host: args.host,

@@ -127,8 +127,12 @@ fn help_explains_the_options() {
 #[test]
 fn serve_prints_its_url_and_serves_the_site() {
     use std::io::{BufRead, BufReader, Read, Write};
+    let dir = TempDir::new("serve");
+    let site = dir.join("site");
+    let built = meshwalk(&["build", "examples/models/campus-mini.obj", "-o", &site]);
+    assert!(built.status.success(), "{}", stderr(&built));
     let mut child = Command::new(env!("CARGO_BIN_EXE_meshwalk"))
-        .args(["serve", "examples/models", "--port", "0"])
+        .args(["serve", &site, "--port", "0"])
         .current_dir(workspace())
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::null())
@@ -152,7 +156,7 @@ fn serve_prints_its_url_and_serves_the_site() {
         .unwrap();
     write!(
         stream,
-        "GET /campus-mini.mtl HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n"
+        "GET /manifest.json HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n"
     )
     .unwrap();
     let mut response = String::new();
@@ -160,7 +164,20 @@ fn serve_prints_its_url_and_serves_the_site() {
     child.kill().unwrap();
     child.wait().unwrap();
     assert!(response.starts_with("HTTP/1.1 200"), "{response}");
-    assert!(response.contains("newmtl brick"), "{response}");
+    assert!(response.contains("\"format\""), "{response}");
+}
+
+/// A folder that is not a site would be served whole (its `.git`, its keys), to the
+/// network with `--host 0.0.0.0`: refused in one line.
+#[test]
+fn serve_refuses_a_folder_that_is_not_a_site() {
+    let output = meshwalk(&["serve", "examples/models", "--port", "0"]);
+    assert_eq!(output.status.code(), Some(1));
+    assert_eq!(
+        stderr(&output).trim(),
+        "error: examples/models is not a meshwalk site (no manifest.json): give the folder \
+         `meshwalk build` wrote"
+    );
 }
 
 #[test]

@@ -110,9 +110,7 @@ impl Walk {
     /// Whether `folder` is the site being built or holds another.
     fn is_site(&self, folder: &Path) -> bool {
         let real = folder.canonicalize().ok();
-        (real.is_some() && real == self.site)
-            || site::read_manifest(folder).is_some()
-            || folder.join(site::BUILDING_FILE).is_file()
+        (real.is_some() && real == self.site) || site::is_site(folder)
     }
 
     fn folder(&mut self, folder: &Path) -> Result<(), BuildError> {

@@ -39,6 +39,7 @@ pub use build::{build_scene_site, build_site};
 pub use config::{ConfigError, SceneConfig};
 pub use manifest::{Manifest, ManifestError};
 use meshwalk_mesh::UpAxis;
+pub use site::is_site;
 
 /// The levels `meshwalk build` makes unless told otherwise: half, a quarter, a tenth
 /// and three hundredths of the full-detail triangles. The last is what the first view

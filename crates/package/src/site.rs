@@ -59,6 +59,12 @@ pub(crate) fn last_complete_manifest(site: &Path) -> Option<Manifest> {
     read_manifest(site).or_else(|| read_manifest_file(&site.join(BUILDING_FILE)))
 }
 
+/// Whether `folder` is a meshwalk site: it has a meshwalk manifest, or a build is
+/// writing it (or was, and was interrupted).
+pub fn is_site(folder: &Path) -> bool {
+    read_manifest(folder).is_some() || folder.join(BUILDING_FILE).is_file()
+}
+
 /// Refuses to build into `site` when it is a file, or a folder that holds anything but
 /// no meshwalk site (no manifest, and no build under way): the build would replace
 /// whatever there has a site file's name (a page of the user's called `index.html`).
@@ -69,8 +75,7 @@ pub(crate) fn check_site_folder(site: &Path) -> Result<(), BuildError> {
         Err(_) if site.exists() => return Err(BuildError::NotAFolder(site.to_path_buf())),
         Err(e) => return Err(io_error(site)(e)),
     };
-    let ours = read_manifest(site).is_some() || site.join(BUILDING_FILE).is_file();
-    if !ours && entries.count() > 0 {
+    if !is_site(site) && entries.count() > 0 {
         return Err(BuildError::ForeignFolder(site.to_path_buf()));
     }
     Ok(())

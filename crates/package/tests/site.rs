@@ -430,7 +430,12 @@ fn each_model_is_read_once_and_sites_are_not_models() {
     std::os::unix::fs::symlink(".", models.join("self")).unwrap();
     std::os::unix::fs::symlink("..", models.join("up")).unwrap();
     let old_site = models.join("old-site");
-    build_site(std::slice::from_ref(&model), &options(&old_site), &NoProgress).unwrap();
+    build_site(
+        std::slice::from_ref(&model),
+        &options(&old_site),
+        &NoProgress,
+    )
+    .unwrap();
     let site = work.path().join("site");
     let report = build_site(
         &[models.clone(), model.clone()],

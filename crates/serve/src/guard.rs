@@ -40,14 +40,15 @@ pub(crate) fn is_safe_path(raw_path: &str) -> bool {
     raw_path.split('/').all(is_safe_segment)
 }
 
-/// A segment is unsafe when, decoded, it is `.` or `..`, or hides a separator or NUL.
+/// A segment is unsafe when, decoded, it starts with `.` — `.` and `..`, and hidden
+/// names: a site has none, and a folder's `.git` or `.env` is no page to hand out — or
+/// hides a separator or NUL.
 ///
 /// An encoded `/` (`%2f`) or a backslash would let one segment climb past the check
 /// of its neighbours; NUL truncates paths in C APIs.
 fn is_safe_segment(raw_segment: &str) -> bool {
     let decoded: Cow<'_, [u8]> = percent_decode_str(raw_segment).into();
-    let is_dot_name = matches!(&*decoded, b"." | b"..");
-    !is_dot_name && !decoded.iter().any(|&b| matches!(b, b'/' | b'\\' | 0))
+    !decoded.starts_with(b".") && !decoded.iter().any(|&b| matches!(b, b'/' | b'\\' | 0))
 }
 
 fn forbidden() -> Response {
@@ -107,6 +108,9 @@ mod tests {
             "/..%5csecret",
             "/a%00.glb",
             "/./index.html",
+            "/.git/config",
+            "/.env",
+            "/lod/%2emeshwalk-building",
         ] {
             assert!(!is_safe_path(path), "{path}");
         }
