@@ -119,6 +119,8 @@ pub fn run(args: &SimplifyArgs) -> anyhow::Result<()> {
     match &args.lods {
         Some(ratios) => {
             check_lod_ratios(ratios)?;
+            // OUT itself is not written, but it names the levels' format and folder.
+            meshwalk_io::check_output(&args.output, true)?;
             for level in 1..=ratios.len() {
                 meshwalk_io::check_output(&level_path(&args.output, level), args.force)?;
             }
@@ -498,9 +500,17 @@ fn report(
     output: &Path,
     args: &SimplifyArgs,
 ) -> anyhow::Result<()> {
-    meshwalk_io::save(simplified, output, args.force)?;
     let before = original.triangle_count();
     let after = simplified.triangle_count();
+    // A file of no triangles is no model: every reader, ours included, refuses it.
+    if after == 0 {
+        bail!(
+            "{}: nothing is left to write: every triangle ({before}) is degenerate (corners at \
+             one point)",
+            args.input.display()
+        );
+    }
+    meshwalk_io::save(simplified, output, args.force)?;
     eprintln!(
         "wrote {}: {before} → {after} triangles ({:.1} %)",
         output.display(),

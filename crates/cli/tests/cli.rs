@@ -652,6 +652,51 @@ fn simplify_says_lods_needs_its_fractions_before_the_next_option() {
     );
 }
 
+/// `--lods` names its files after OUT, which must be a model's name as without it: a
+/// folder wrote `out-lod1.glb` beside it, and `..` wrote `../lod-lod1.glb`.
+#[test]
+fn simplify_lods_refuses_a_folder_for_out() {
+    let dir = TempDir::new("lods-folder");
+    for out in [dir.join(""), dir.join("level")] {
+        let output = meshwalk(&["simplify", CAMPUS, &out, "--lods", "0.5"]);
+        assert_eq!(output.status.code(), Some(1), "{out}");
+        assert!(
+            stderr(&output).contains("unknown output format (expected .obj or .glb)"),
+            "{out}: {}",
+            stderr(&output)
+        );
+    }
+    let parent = Path::new(&dir.0).parent().unwrap();
+    assert!(std::fs::read_dir(&dir.0).unwrap().next().is_none());
+    assert!(!parent
+        .join(format!(
+            "{}-lod1.glb",
+            dir.0.file_name().unwrap().to_string_lossy()
+        ))
+        .exists());
+}
+
+/// A model whose every triangle has its corners at one point simplifies to nothing, and
+/// a file of no triangles is no model (every reader refuses it): it is not written.
+#[test]
+fn simplify_writes_no_model_of_no_triangles() {
+    let dir = TempDir::new("nothing-left");
+    let input = dir.join("point.obj");
+    std::fs::write(&input, "v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n").unwrap();
+    let out = dir.join("point.glb");
+    let output = meshwalk(&["simplify", &input, &out, "--max-error", "0.01"]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(
+        stderr(&output).ends_with(&format!(
+            "error: {input}: nothing is left to write: every triangle (1) is degenerate \
+             (corners at one point)\n"
+        )),
+        "{}",
+        stderr(&output)
+    );
+    assert!(!Path::new(&out).exists());
+}
+
 /// The campus detail is a number in range; NaN went through `clamp` untouched.
 #[test]
 fn demo_refuses_a_detail_out_of_range() {
