@@ -140,6 +140,7 @@ pub fn run(args: &SimplifyArgs) -> anyhow::Result<()> {
                 None
             };
             let mut previous = (original.clone(), 1.0);
+            let mut carried = 0.0;
             for (level, &ratio) in ratios.iter().enumerate() {
                 let budget = match &plan {
                     Some(plan) => {
@@ -147,10 +148,15 @@ pub fn run(args: &SimplifyArgs) -> anyhow::Result<()> {
                     }
                     None => Budget::Each(Target::Ratio(ratio / previous.1)),
                 };
-                let simplified = simplify_scene(&previous.0, &budget, args)?;
+                let chain = Chain {
+                    original: &original,
+                    error: carried,
+                };
+                let (simplified, error) = simplify_scene(&previous.0, &budget, args, Some(chain))?;
                 let output = level_path(&args.output, level + 1);
                 report(&original, &simplified, &output, args)?;
                 previous = (simplified, ratio);
+                carried = error;
             }
         }
         None => {
@@ -175,7 +181,7 @@ pub fn run(args: &SimplifyArgs) -> anyhow::Result<()> {
                 }
                 target => Budget::Each(target),
             };
-            let simplified = simplify_scene(&original, &budget, args)?;
+            let (simplified, _) = simplify_scene(&original, &budget, args, None)?;
             report(&original, &simplified, &args.output, args)?;
         }
     }
@@ -250,10 +256,27 @@ fn base_options(args: &SimplifyArgs, target: Target) -> SimplifyOptions {
     }
 }
 
+/// A level of `--lods` and the levels before it.
+#[derive(Clone, Copy)]
+struct Chain<'a> {
+    /// The model the first level was simplified from.
+    original: &'a Scene,
+    /// The error of the level simplified now from, as a fraction of `original`'s
+    /// diagonal: the steps' errors summed.
+    error: f32,
+}
+
 /// Simplifies every object to its part of `budget`, the objects side by side (each
 /// result depends on its object alone, so the output does not depend on the order they
-/// finish in).
-fn simplify_scene(scene: &Scene, budget: &Budget, args: &SimplifyArgs) -> anyhow::Result<Scene> {
+/// finish in), and says the error: of this step, or in a `chain` of levels, the steps'
+/// errors summed, each of the original's diagonal (a bound, as `lod_chain`'s: a level
+/// is not compared with the original). Returns the result and that error.
+fn simplify_scene(
+    scene: &Scene,
+    budget: &Budget,
+    args: &SimplifyArgs,
+    chain: Option<Chain<'_>>,
+) -> anyhow::Result<(Scene, f32)> {
     let started = Instant::now();
     let mut worst_error = 0.0f32;
     let mut short_of_target = Vec::new();
@@ -305,10 +328,21 @@ fn simplify_scene(scene: &Scene, budget: &Budget, args: &SimplifyArgs) -> anyhow
         object.mesh = simplified.mesh;
     }
     bar.finish_and_clear();
+    let (error, summed) = match chain {
+        Some(chain) => {
+            let original_diagonal = chain.original.aabb().diagonal();
+            let step = if original_diagonal > 0.0 {
+                worst_error * scene_diagonal / original_diagonal
+            } else {
+                worst_error
+            };
+            (chain.error + step, " (the levels' steps summed)")
+        }
+        None => (worst_error, ""),
+    };
     eprintln!(
-        "simplified in {:.1} ms; error {:.5} of the bounding-box diagonal",
+        "simplified in {:.1} ms; error {error:.5} of the bounding-box diagonal{summed}",
         started.elapsed().as_secs_f64() * 1e3,
-        worst_error
     );
     if let Some(first) = short_of_target.first() {
         let objects = match short_of_target.len() {
@@ -320,7 +354,7 @@ fn simplify_scene(scene: &Scene, budget: &Budget, args: &SimplifyArgs) -> anyhow
             why_short(&refused, args.tear_seams)
         );
     }
-    Ok(result)
+    Ok((result, error))
 }
 
 /// Object i's target within `budget`; a maximum error is of the scene's diagonal

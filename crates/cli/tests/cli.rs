@@ -267,6 +267,18 @@ fn simplify_writes_one_file_per_level() {
         .map(|level| triangles_in(&dir.join(&format!("spot-lod{level}.glb"))))
         .collect();
     assert_eq!(counts, [2928, 1464, 586]);
+    // Each level's error is of the original, its steps summed: it never goes down (it
+    // was each step's own, and could).
+    let errors: Vec<f64> = (stderr(&output).lines())
+        .filter_map(|l| l.split_once("; error ")?.1.split_once(' ')?.0.parse().ok())
+        .collect();
+    assert_eq!(errors.len(), 3, "{}", stderr(&output));
+    assert!(errors.windows(2).all(|w| w[0] < w[1]), "{errors:?}");
+    assert!(
+        stderr(&output).contains("of the bounding-box diagonal (the levels' steps summed)"),
+        "{}",
+        stderr(&output)
+    );
 }
 
 /// Outputs are checked before any work: a level that exists stops the run before the
