@@ -67,6 +67,17 @@ pub(crate) fn classify(
     unit_normals: &[Vec3],
     crease_cos: f64,
 ) -> Classified {
+    classify_sweeping(topology, fans, unit_normals, crease_cos, SWEEP_MAX)
+}
+
+/// [`classify`], sweeping fans up to `sweep_max` entries long.
+fn classify_sweeping(
+    topology: &Topology,
+    fans: &Fans,
+    unit_normals: &[Vec3],
+    crease_cos: f64,
+    sweep_max: usize,
+) -> Classified {
     // A seam needs a welded vertex with several attribute copies, and a material border
     // two materials: where the input has neither (a scan with positions only), the edge
     // tests need not read corner attributes or materials (0.75 % of bunny's run).
@@ -83,6 +94,7 @@ pub(crate) fn classify(
         open: vec![0u8; topology.position.len()],
         constrained: Vec::new(),
     };
+    let mut long_fan = LongFan::default();
     for a in 0..topology.position.len() as u32 {
         let fan = fans.of(a);
         if let Some(twins) = disk_twins(fan) {
@@ -93,6 +105,10 @@ pub(crate) fn classify(
                     edges.decide(a, *e, 1, true, fan[usize::from(twin)].corner);
                 }
             }
+            continue;
+        }
+        if fan.len() > sweep_max {
+            long_fan.classify(a, fan, &mut edges);
             continue;
         }
         for (i, e) in fan.iter().enumerate() {
@@ -138,6 +154,61 @@ pub(crate) fn classify(
 
 /// Longest fan that [`disk_twins`] matches (a bit per entry).
 const DISK_MAX: usize = 32;
+
+/// Longest other fan that [`classify`] sweeps once per entry; a longer one is looked up
+/// in sorted lists ([`LongFan`]). The sweep is quadratic in the fan's length: a
+/// non-manifold edge shared by 4,000 triangles (a hostile file, or a "book" of pages on
+/// one spine) cost half a billion instructions.
+const SWEEP_MAX: usize = 64;
+
+/// [`classify`] of one long fan: its entries' next and previous vertices sorted (with
+/// the entry's index), so that the other triangles on each edge are a range of each.
+/// Reused from fan to fan.
+#[derive(Default)]
+struct LongFan {
+    by_next: Vec<(u32, u32)>,
+    by_prev: Vec<(u32, u32)>,
+}
+
+impl LongFan {
+    /// Decides the edges of vertex `a`'s `fan` as the sweep in [`classify`] does.
+    fn classify(&mut self, a: u32, fan: &[FanEntry], edges: &mut EdgeClassifier<'_>) {
+        let index = |i: usize| i as u32;
+        self.by_next.clear();
+        self.by_next
+            .extend(fan.iter().enumerate().map(|(i, e)| (e.next, index(i))));
+        self.by_next.sort_unstable();
+        self.by_prev.clear();
+        self.by_prev
+            .extend(fan.iter().enumerate().map(|(i, e)| (e.prev, index(i))));
+        self.by_prev.sort_unstable();
+        for (i, e) in fan.iter().enumerate() {
+            let b = e.next;
+            let twins = with_vertex(&self.by_prev, b);
+            if a > b && !twins.is_empty() {
+                continue;
+            }
+            // The entries whose next is b: this one and the repeats.
+            let repeats = with_vertex(&self.by_next, b);
+            let count = (twins.len() + repeats.len() - 1) as u32;
+            let other = match (twins, repeats) {
+                ([(_, j)], [_]) => fan[*j as usize].corner,
+                ([], [(_, j), (_, k)]) => {
+                    fan[if *j as usize == i { *k } else { *j } as usize].corner
+                }
+                _ => NONE,
+            };
+            edges.decide(a, *e, count, twins.len() == 1 && repeats.len() == 1, other);
+        }
+    }
+}
+
+/// The entries of `sorted` (vertex, index) whose vertex is `v`.
+fn with_vertex(sorted: &[(u32, u32)], v: u32) -> &[(u32, u32)] {
+    let start = sorted.partition_point(|&(w, _)| w < v);
+    let end = start + sorted[start..].partition_point(|&(w, _)| w == v);
+    &sorted[start..end]
+}
 
 /// For a fan that is a disk — each entry's next vertex is exactly one entry's previous
 /// vertex, and no two entries share their next — the entry holding each entry's twin
@@ -261,6 +332,57 @@ mod tests {
                 prev,
             })
             .collect()
+    }
+
+    /// Long fans, looked up in sorted lists, are classified as sweeping them would: a
+    /// cone's apex of 100 triangles (a disk too long for [`disk_twins`]), a book of 100
+    /// pages on one spine (non-manifold), the same triangle ten times, and a pair of
+    /// pages wound the other way.
+    #[test]
+    fn long_fans_are_classified_as_the_sweep_does() {
+        let mut mesh = meshwalk_mesh::IndexedMesh::default();
+        let apex = 0;
+        mesh.positions.push(Vec3::new(0.0, 0.0, 1.0));
+        for k in 0..100 {
+            let angle = std::f32::consts::TAU * k as f32 / 100.0;
+            mesh.positions
+                .push(Vec3::new(angle.cos(), angle.sin(), 0.0));
+            mesh.indices.extend([apex, 1 + k, 1 + (k + 1) % 100]);
+        }
+        let spine = mesh.positions.len() as u32;
+        mesh.positions
+            .extend([Vec3::new(5.0, 0.0, 0.0), Vec3::new(6.0, 0.0, 0.0)]);
+        for page in 0..100 {
+            let angle = std::f32::consts::TAU * page as f32 / 100.0;
+            let c = mesh.positions.len() as u32;
+            mesh.positions
+                .push(Vec3::new(5.5, angle.cos(), angle.sin()));
+            if page % 50 == 7 {
+                mesh.indices.extend([spine + 1, spine, c]);
+            } else {
+                mesh.indices.extend([spine, spine + 1, c]);
+            }
+        }
+        let first = mesh.indices[..3].to_vec();
+        for _ in 0..10 {
+            mesh.indices.extend(&first);
+        }
+        let topology = Topology::new(&mesh);
+        let mut fans = Fans::default();
+        fans.rebuild(&topology.corner_vertex, topology.position.len());
+        let longest = (0..topology.position.len() as u32)
+            .map(|v| fans.of(v).len())
+            .max();
+        assert!(longest > Some(SWEEP_MAX), "{longest:?}");
+        let normals: Vec<Vec3> = (0..topology.triangle_count())
+            .map(|t| face_normal(&topology, t).normalize_or_zero().as_vec3())
+            .collect();
+        let crease_cos = 0.5;
+        let looked_up = classify_sweeping(&topology, &fans, &normals, crease_cos, SWEEP_MAX);
+        let swept = classify_sweeping(&topology, &fans, &normals, crease_cos, usize::MAX);
+        assert_eq!(looked_up.flags, swept.flags);
+        assert_eq!(looked_up.constrained, swept.constrained);
+        assert!(looked_up.flags.iter().any(|&f| f & BORDER != 0));
     }
 
     #[test]

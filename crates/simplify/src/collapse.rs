@@ -70,6 +70,14 @@ const SEAM_PLANE_WEIGHT: f64 = 0.5;
 /// where more charts meet stays where it is.
 const MAX_COPIES: usize = 16;
 
+/// Longest fan (triangles at a vertex) whose vertex may move or receive a collapse.
+/// Checking a collapse reads both endpoints' fans, and a collapse locks its target for
+/// the pass: on a "book" of thousands of triangles sharing one spine edge, every page
+/// collapsed onto the spine's ends one pass at a time, each pass as long as the mesh
+/// (16,000 pages: 2.9 s; two million did not end). Such a vertex stands until
+/// collapses around it shorten its fan; no shared model has one.
+const MAX_FAN: usize = 1024;
+
 /// What a run asks for.
 pub(crate) struct Settings {
     /// Full collapses to the quadric's minimiser where both endpoints are plain

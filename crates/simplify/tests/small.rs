@@ -943,3 +943,32 @@ fn messy_meshes_simplify_validly_with_every_option() {
         }
     }
 }
+
+/// A "book" of 20,000 triangles on one spine edge (a hostile file's shape): checking a
+/// collapse reads both endpoints' fans, and each page collapsed onto the spine in a pass
+/// of its own, so the run was quadratic (2.9 s in release, and two million pages did not
+/// end). A vertex of so long a fan now stands, and the run ends at once, saying why.
+#[test]
+fn a_book_of_many_pages_on_one_spine_ends_at_once() {
+    let mut mesh = IndexedMesh::default();
+    mesh.positions
+        .extend([Vec3::ZERO, Vec3::new(1.0, 0.0, 0.0)]);
+    for page in 0..20_000u32 {
+        let angle = page as f32 * 1e-4;
+        mesh.positions
+            .push(Vec3::new(0.5, angle.cos(), angle.sin()));
+        mesh.indices.extend([0, 1, 2 + page]);
+    }
+    let mesh = one_material(mesh);
+    let (sender, receiver) = std::sync::mpsc::channel();
+    let input = mesh.clone();
+    std::thread::spawn(move || {
+        // The receiver is gone only once the test has failed already.
+        let _ = sender.send(run(&input, Target::Ratio(0.5)));
+    });
+    let result = receiver
+        .recv_timeout(std::time::Duration::from_secs(60))
+        .expect("no end in 60 s");
+    assert!(!result.target_reached);
+    assert!(result.refused.topology > 0, "{:?}", result.refused);
+}

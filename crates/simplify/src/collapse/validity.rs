@@ -5,7 +5,7 @@
 use meshwalk_geom::Vec3;
 
 use super::cost::{height2, inradius2, larger};
-use super::{Engine, Refusal, MAX_COPIES};
+use super::{Engine, Refusal, MAX_COPIES, MAX_FAN};
 use crate::classify::BORDER;
 use crate::weld::{FanEntry, Fans, Topology, NONE};
 
@@ -136,6 +136,9 @@ impl Engine {
             hole_sides,
             ..
         } = self;
+        if fans.of(w).len().max(fans.of(u).len()) > MAX_FAN {
+            return Err(Refusal::Topology);
+        }
         let ca = &topo.corner_attribute[..];
         map.clear();
         w_fan.clear();
