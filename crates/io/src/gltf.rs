@@ -37,10 +37,13 @@ mod materials;
 mod nodes;
 mod primitives;
 
+use std::collections::HashMap;
+
 use ::gltf::json;
-use json::validation::{Error as ValidationError, Validate};
+use json::mesh::Semantic;
+use json::validation::{Checked, Error as ValidationError, Validate};
 use meshwalk_geom::{DMat4, DVec3};
-use meshwalk_mesh::SceneBuilder;
+use meshwalk_mesh::{RawObject, SceneBuilder};
 
 pub(crate) use materials::sniff_mime;
 
@@ -79,18 +82,75 @@ pub(crate) fn parse(bytes: &[u8], context: &mut Context) -> Built {
         ..SceneBuilder::default()
     };
     let mut default_material = None;
-    for placed in nodes::mesh_nodes(&root, DMat4::from_translation(origin), context)? {
-        let object = primitives::object(
-            &root,
-            &mut buffers,
-            &placed,
-            &mut builder,
-            &mut default_material,
-            context,
-        )?;
-        builder.objects.push(object);
+    let placed = nodes::mesh_nodes(&root, DMat4::from_translation(origin), context)?;
+    let mut uses: HashMap<usize, usize> = HashMap::new();
+    for node in &placed {
+        *uses.entry(node.mesh).or_default() += 1;
+    }
+    check_instanced_vertices(&root, &placed, context)?;
+    // A mesh that several nodes use is read once (and warned of once); each node's
+    // object is a copy, since every object carries its own vertices.
+    let mut shared: HashMap<usize, RawObject> = HashMap::new();
+    for node in &placed {
+        let geometry = match shared.get(&node.mesh) {
+            Some(geometry) => geometry.clone(),
+            None => {
+                let geometry = primitives::mesh_object(
+                    &root,
+                    &mut buffers,
+                    (node.node, node.mesh),
+                    &mut builder,
+                    &mut default_material,
+                    context,
+                )?;
+                if uses[&node.mesh] > 1 {
+                    shared.insert(node.mesh, geometry.clone());
+                }
+                geometry
+            }
+        };
+        builder
+            .objects
+            .push(primitives::place(&root, node, geometry));
     }
     Ok(builder)
+}
+
+/// Most vertices the mesh nodes of one file may come to. Each node that uses a mesh is
+/// an object of its own, with its own copy of the mesh's vertices: 10,000 nodes on one
+/// mesh of 120,000 vertices (a 159 KB file, its accessor a sparse one) asked for 1.2
+/// billion, tens of gigabytes. Fifty million vertices (a few gigabytes in memory) is far
+/// more than a walkthrough site can show, and far less than a machine's memory.
+const MAX_INSTANCED_VERTICES: u64 = 50_000_000;
+
+/// Refuses a file whose mesh nodes come to more than [`MAX_INSTANCED_VERTICES`]
+/// vertices, counted from the accessors before any is read.
+fn check_instanced_vertices(
+    root: &json::Root,
+    placed: &[nodes::MeshNode],
+    context: &Context,
+) -> Result<(), Diagnostic> {
+    let mut total = 0u64;
+    for node in placed {
+        let mesh = primitives::mesh_of(root, node.node, node.mesh, context)?;
+        let vertices: u64 = (mesh.primitives.iter())
+            .filter_map(|p| p.attributes.get(&Checked::Valid(Semantic::Positions)))
+            .filter_map(|a| root.accessors.get(a.value()))
+            .map(|a| a.count.0)
+            .sum();
+        total = total.saturating_add(vertices);
+        if total > MAX_INSTANCED_VERTICES {
+            return Err(context.error(
+                Location::Item(format!("node {}", node.node)),
+                format!(
+                    "brings the mesh nodes' vertices past {MAX_INSTANCED_VERTICES} (each node \
+                     that uses a mesh is an object with its own copy; mesh {} has {vertices})",
+                    node.mesh
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The parsed and validated JSON document.

@@ -678,3 +678,70 @@ fn collision_world_round_trips_through_glb() {
     );
     assert_eq!(back.materials[0].texture, scene.materials[0].texture);
 }
+
+/// Each node that uses a mesh is an object of its own (its name, its transform), the
+/// mesh read once: a warning about it is said once, not once a node.
+#[test]
+fn a_mesh_that_several_nodes_use_is_an_object_each_and_warned_of_once() {
+    let mut json = triangle_json(42, None);
+    json["meshes"][0]["primitives"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({ "attributes": { "POSITION": 0 }, "mode": 1 }));
+    json["nodes"] = json!([
+        { "name": "Wall", "mesh": 0 },
+        { "name": "Moved", "mesh": 0, "translation": [5, 0, 0] },
+        { "mesh": 0 }
+    ]);
+    json["scenes"][0]["nodes"] = json!([0, 1, 2]);
+    let loaded = load(&glb(&json, &triangle_bin(TRIANGLE, [0, 1, 2])), "walls.glb").unwrap();
+    let names: Vec<&str> = (loaded.scene.objects.iter())
+        .map(|o| o.name.as_str())
+        .collect();
+    assert_eq!(names, ["Wall", "Moved", "wall-mesh"]);
+    let objects = &loaded.scene.objects;
+    assert_eq!(objects[1].mesh.triangle_count(), 1);
+    let moved = objects[1]
+        .transform
+        .transform_point3(objects[1].mesh.positions[0]);
+    let first = objects[0]
+        .transform
+        .transform_point3(objects[0].mesh.positions[0]);
+    assert!(
+        (moved - first - Vec3::X * 5.0).length() < 1e-6,
+        "{moved} {first}"
+    );
+    assert_eq!(loaded.warnings.len(), 1, "{:?}", loaded.warnings);
+}
+
+/// Nodes sharing a mesh multiply its vertices, each object holding its own copy: 600
+/// nodes on a 100,000-vertex accessor (sparse, so the file is small) would be sixty
+/// million vertices, and 10,000 such nodes took tens of gigabytes. Refused, counted
+/// from the accessors before any is read, naming the node that goes past the limit.
+#[test]
+fn nodes_that_multiply_a_mesh_past_the_limit_are_refused_before_reading() {
+    let mut bin = Vec::new();
+    bin.extend(7u32.to_le_bytes());
+    bin.extend([1.0f32, 2.0, 3.0].iter().flat_map(|c| c.to_le_bytes()));
+    let json = json!({
+        "asset": { "version": "2.0" },
+        "scenes": [{ "nodes": (0..600).collect::<Vec<u32>>() }],
+        "nodes": (0..600).map(|_| json!({ "mesh": 0 })).collect::<Vec<Value>>(),
+        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0 } }] }],
+        "buffers": [{ "byteLength": bin.len() }],
+        "bufferViews": [
+            { "buffer": 0, "byteOffset": 0, "byteLength": 4 },
+            { "buffer": 0, "byteOffset": 4, "byteLength": 12 }
+        ],
+        "accessors": [{ "componentType": 5126, "count": 100_000, "type": "VEC3",
+            "min": [0, 0, 0], "max": [1, 2, 3],
+            "sparse": { "count": 1, "indices": { "bufferView": 0, "componentType": 5125 },
+                "values": { "bufferView": 1 } } }]
+    });
+    let message = load_error(&glb(&json, &bin), "forest.glb");
+    assert_eq!(message.lines().count(), 1);
+    assert_names(
+        &message,
+        "forest.glb: node 500: brings the mesh nodes' vertices past 50000000",
+    );
+}

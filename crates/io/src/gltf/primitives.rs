@@ -14,30 +14,21 @@ use super::buffers::Buffers;
 use super::nodes::MeshNode;
 use crate::{Context, Diagnostic, Location};
 
-/// Builds the object for `placed`; primitives without a material get the scene's
-/// "default" material, created the first time one is needed.
-pub(super) fn object(
+/// The geometry of mesh `mesh` (of node `node`, for the error), its primitives merged
+/// into one object that [`place`] names and places; primitives without a material get
+/// the scene's "default" material, created the first time one is needed.
+pub(super) fn mesh_object(
     root: &json::Root,
     buffers: &mut Buffers,
-    placed: &MeshNode,
+    (node, mesh): (usize, usize),
     builder: &mut SceneBuilder,
     default_material: &mut Option<u32>,
     context: &mut Context,
 ) -> Result<RawObject, Diagnostic> {
-    let node = root.nodes.get(placed.node);
-    let mesh = root.meshes.get(placed.mesh).ok_or_else(|| {
-        context.error(
-            Location::Item(format!("node {}", placed.node)),
-            format!("mesh {} does not exist", placed.mesh),
-        )
-    })?;
-    let name = node
-        .and_then(|n| n.name.clone())
-        .or_else(|| mesh.name.clone())
-        .unwrap_or_else(|| format!("node {}", placed.node));
+    let primitives = &mesh_of(root, node, mesh, context)?.primitives;
     let mut merged = Merged::default();
-    for (index, primitive) in mesh.primitives.iter().enumerate() {
-        let here = Location::Item(format!("mesh {} primitive {index}", placed.mesh));
+    for (index, primitive) in primitives.iter().enumerate() {
+        let here = Location::Item(format!("mesh {mesh} primitive {index}"));
         let material = match primitive.material {
             Some(m) if (m.value()) < builder.materials.len() => m.value() as u32,
             _ => *default_material
@@ -45,12 +36,37 @@ pub(super) fn object(
         };
         merged.add(buffers, primitive, material, here, context)?;
     }
-    let mut object = merged.into_object(name);
-    object.transform = placed.world;
+    Ok(merged.into_object(String::new()))
+}
+
+/// Mesh `mesh`, which node `node` names.
+pub(super) fn mesh_of<'a>(
+    root: &'a json::Root,
+    node: usize,
+    mesh: usize,
+    context: &Context,
+) -> Result<&'a json::Mesh, Diagnostic> {
+    root.meshes.get(mesh).ok_or_else(|| {
+        context.error(
+            Location::Item(format!("node {node}")),
+            format!("mesh {mesh} does not exist"),
+        )
+    })
+}
+
+/// `geometry` (its mesh's, from [`mesh_object`]) as the object of node `placed`: its
+/// name (the node's, else the mesh's), transform and extras.
+pub(super) fn place(root: &json::Root, placed: &MeshNode, mut geometry: RawObject) -> RawObject {
+    let node = root.nodes.get(placed.node);
+    geometry.name = node
+        .and_then(|n| n.name.clone())
+        .or_else(|| root.meshes.get(placed.mesh).and_then(|m| m.name.clone()))
+        .unwrap_or_else(|| format!("node {}", placed.node));
+    geometry.transform = placed.world;
     if let Some(extras) = node.and_then(|n| n.extras.as_deref()) {
-        describe(&mut object, extras.get());
+        describe(&mut geometry, extras.get());
     }
-    Ok(object)
+    geometry
 }
 
 /// The POSITION, NORMAL and TEXCOORD_0 accessors of a primitive.
