@@ -151,6 +151,7 @@ pub fn load_bytes(
         path,
         assets,
         warnings: Vec::new(),
+        unsaid: 0,
     };
     if bytes.is_empty() {
         return Err(context.error(Location::File, "file is empty"));
@@ -173,11 +174,23 @@ pub fn load_bytes(
         let name = &scene.objects[object].name;
         return Err(context.error(Location::File, format!("object `{name}`: {problem}")));
     }
+    if context.unsaid > 0 {
+        let more = format!(
+            "{} more warnings (only the first {MAX_WARNINGS} are listed)",
+            context.unsaid
+        );
+        context.warnings.push(context.error(Location::File, more));
+    }
     Ok(Loaded {
         scene,
         warnings: context.warnings,
     })
 }
+
+/// Most warnings a load lists; the rest are counted. A file can hold a fault on every
+/// line, and a list of millions says no more than the first hundred (an OBJ naming a
+/// library of 5,000 bad lines 5,000 times ran out of memory on 25 million).
+const MAX_WARNINGS: usize = 100;
 
 /// What a loader gets besides the bytes: the file's name for diagnostics, the way to
 /// open referenced files, and somewhere to put warnings.
@@ -185,6 +198,8 @@ pub(crate) struct Context<'a> {
     pub path: &'a Path,
     pub assets: &'a dyn AssetSource,
     pub warnings: Vec<Diagnostic>,
+    /// Warnings past [`MAX_WARNINGS`], counted only.
+    pub unsaid: usize,
 }
 
 impl Context<'_> {
@@ -200,8 +215,17 @@ impl Context<'_> {
 
     /// Records a warning at `location` of the file being loaded.
     pub fn warn(&mut self, location: Location, message: impl Into<String>) {
-        let warning = self.error(location, message);
-        self.warnings.push(warning);
+        self.warn_in(self.path, location, message);
+    }
+
+    /// Records a warning at `location` of `path`, a file the one being loaded refers
+    /// to (a material library).
+    pub fn warn_in(&mut self, path: &Path, location: Location, message: impl Into<String>) {
+        if self.warnings.len() < MAX_WARNINGS {
+            self.warnings.push(Diagnostic::new(path, location, message));
+        } else {
+            self.unsaid += 1;
+        }
     }
 }
 

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use meshwalk_mesh::{Material, Texture, TextureSource};
 
-use crate::{Context, Diagnostic, Location};
+use crate::{Context, Location};
 
 /// Materials defined by the library at `path`, which the model referenced as
 /// `reference` (texture paths in it are relative to the library's folder).
@@ -22,8 +22,7 @@ pub(crate) fn parse(
     let mut materials: Vec<Material> = Vec::new();
     for (index, line) in String::from_utf8_lossy(bytes).lines().enumerate() {
         let warn = |context: &mut Context, message: String| {
-            let warning = Diagnostic::new(path, Location::Line(index + 1), message);
-            context.warnings.push(warning);
+            context.warn_in(path, Location::Line(index + 1), message);
         };
         let line = line.trim();
         let (keyword, rest) = line

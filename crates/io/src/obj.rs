@@ -15,7 +15,7 @@
 //! the spec does not allow it and resolving it would need a second pass.
 
 use std::borrow::Cow;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use ahash::AHashMap;
 
@@ -110,6 +110,10 @@ struct ObjReader<'c, 'a> {
     normals: Vec<Vec3>,
     builder: SceneBuilder,
     materials_by_name: HashMap<String, u32>,
+    /// The `mtllib` lines read so far: a library named again adds nothing (the first
+    /// definition of a material wins), and reading it again for every line made a file
+    /// that names one 5,000 times read it 5,000 times.
+    libraries_named: HashSet<String>,
     objects: Vec<ObjectBuild>,
     objects_by_name: HashMap<String, usize>,
     current_name: Option<String>,
@@ -131,6 +135,7 @@ impl<'c, 'a> ObjReader<'c, 'a> {
             normals: Vec::new(),
             builder: SceneBuilder::default(),
             materials_by_name: HashMap::new(),
+            libraries_named: HashSet::new(),
             objects: Vec::new(),
             objects_by_name: HashMap::new(),
             current_name: None,
@@ -358,6 +363,9 @@ impl<'c, 'a> ObjReader<'c, 'a> {
     }
 
     fn material_libraries(&mut self, rest: &str) {
+        if self.libraries_named.contains(rest) {
+            return;
+        }
         // Names may contain spaces; most files name one library, so try the whole rest
         // of the line first and only then split it.
         if self.context.assets.locate(rest).is_ok() || !rest.contains(' ') {
@@ -366,10 +374,14 @@ impl<'c, 'a> ObjReader<'c, 'a> {
             for name in words(rest) {
                 self.material_library(name);
             }
+            self.libraries_named.insert(rest.to_owned());
         }
     }
 
     fn material_library(&mut self, reference: &str) {
+        if !self.libraries_named.insert(reference.to_owned()) {
+            return;
+        }
         let location = Location::Line(self.line);
         let (path, bytes) = match self.context.assets.read(reference) {
             Ok(found) => found,

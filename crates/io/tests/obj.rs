@@ -592,6 +592,38 @@ fn a_texture_outside_the_root_is_missing_with_a_warning() {
     );
 }
 
+/// A library named on every line is read once, and a load lists its first hundred
+/// warnings and counts the rest: 5,000 `mtllib` lines on a library of 5,000 bad lines
+/// were 25 million warnings, past 4 GB.
+#[test]
+fn a_library_named_again_is_read_once_and_warnings_are_capped() {
+    let dir = TempDir::new("mtllib-again");
+    let bad_lines = "Kd bad\n".repeat(300);
+    write(
+        &dir.0.join("lib.mtl"),
+        &format!("newmtl brick\n{bad_lines}"),
+    );
+    let model = dir.0.join("house.obj");
+    write(
+        &model,
+        &format!("{}{TRIANGLE}", "mtllib lib.mtl\n".repeat(1000)),
+    );
+    let loaded = load(&model, &LoadOptions::default()).unwrap();
+    let warnings: Vec<String> = loaded.warnings.iter().map(ToString::to_string).collect();
+    assert_eq!(warnings.len(), 101, "{:?}", &warnings[..3]);
+    assert!(
+        warnings[99].contains("lib.mtl:101: `Kd bad` is not a colour"),
+        "{}",
+        warnings[99]
+    );
+    assert!(
+        warnings[100].ends_with("house.obj: 200 more warnings (only the first 100 are listed)"),
+        "{}",
+        warnings[100]
+    );
+    assert_eq!(loaded.scene.materials.len(), 1);
+}
+
 #[cfg(unix)]
 #[test]
 fn a_symlink_out_of_the_root_is_refused() {
