@@ -58,9 +58,41 @@ impl Diagnostic {
 
 impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let message = self.message.replace(['\n', '\r'], " ");
-        write!(f, "{}{}: {message}", self.path.display(), self.location)
+        write!(
+            f,
+            "{}{}: {}",
+            self.path.display(),
+            self.location,
+            one_terminal_line(&self.message)
+        )
     }
+}
+
+/// Longest message a diagnostic prints whole; a longer one keeps its start and end (see
+/// [`one_terminal_line`]).
+const MAX_MESSAGE_CHARS: usize = 400;
+
+/// `message` as one line that is safe on a terminal: line breaks become spaces, other
+/// control characters their escapes (a file's `ESC [2J` in a quoted token cleared the
+/// screen), and past [`MAX_MESSAGE_CHARS`] the middle gives way to "…", keeping what
+/// is wrong at the end (a quoted 100,000-digit number made a 100 KB line).
+fn one_terminal_line(message: &str) -> String {
+    let mut line = String::with_capacity(message.len().min(4 * MAX_MESSAGE_CHARS));
+    for c in message.chars() {
+        match c {
+            '\n' | '\r' => line.push(' '),
+            c if c.is_control() => line.extend(c.escape_default()),
+            c => line.push(c),
+        }
+    }
+    let count = line.chars().count();
+    if count <= MAX_MESSAGE_CHARS {
+        return line;
+    }
+    let (head, tail) = (MAX_MESSAGE_CHARS / 2, MAX_MESSAGE_CHARS / 4);
+    let start: String = line.chars().take(head).collect();
+    let end: String = line.chars().skip(count - tail).collect();
+    format!("{start} … {end}")
 }
 
 impl std::error::Error for Diagnostic {}
@@ -93,3 +125,28 @@ impl Fault {
 
 /// Why a model failed to load.
 pub type LoadError = Diagnostic;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_message_prints_as_one_safe_line_of_bounded_length() {
+        let at = |message: &str| {
+            Diagnostic::new(Path::new("a.obj"), Location::Line(3), message).to_string()
+        };
+        assert_eq!(
+            at("`0 \x1b[2Jx` is not a\nnumber"),
+            "a.obj:3: `0 \\u{1b}[2Jx` is not a number"
+        );
+        let long = at(&format!("`{}` is not a number", "9".repeat(100_000)));
+        assert!(
+            long.chars().count() < MAX_MESSAGE_CHARS + 20,
+            "{}",
+            long.len()
+        );
+        assert!(long.starts_with("a.obj:3: `999"), "{long}");
+        assert!(long.ends_with("999` is not a number"), "{long}");
+        assert!(long.contains(" … "), "{long}");
+    }
+}
