@@ -3,8 +3,10 @@
 //! [`AssetSource`], which refuses anything outside the asset root, so a model cannot
 //! make meshwalk read `/etc/passwd` through `mtllib ../../../etc/passwd`.
 
+use std::collections::HashMap;
 use std::fmt;
 use std::path::{Component, Path, PathBuf};
+use std::sync::{Mutex, PoisonError};
 
 /// Why a referenced file was not provided. Loaders turn this into a warning and carry on
 /// without the asset (or fail, where the asset is the geometry itself).
@@ -18,6 +20,8 @@ pub enum AssetRefusal {
     OutsideRoot(PathBuf),
     /// The reference resolves inside the root but no such file exists.
     NotFound(PathBuf),
+    /// The reference names a folder (or a device, a pipe), not a file.
+    NotAFile(PathBuf),
     /// The file exists but could not be read.
     Unreadable(PathBuf, String),
     /// Loading from memory: there is no folder to look in.
@@ -38,6 +42,9 @@ impl fmt::Display for AssetRefusal {
                 root.display()
             ),
             AssetRefusal::NotFound(path) => write!(f, "was not found at {}", path.display()),
+            AssetRefusal::NotAFile(path) => {
+                write!(f, "names {}, which is not a file", path.display())
+            }
             AssetRefusal::Unreadable(path, why) => {
                 write!(f, "could not be read from {}: {why}", path.display())
             }
@@ -72,10 +79,14 @@ impl AssetSource for NoAssets {
 }
 
 /// Files under one root folder, references resolved against the model's own folder.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct FsAssets {
     base: PathBuf,
     root: PathBuf,
+    /// Each reference's answer, once worked out: a reference to a missing file lists its
+    /// folder, and a model naming it on every line (20,000 `map_Kd` of a missing
+    /// texture, in a folder of 5,000 files) listed the folder 20,000 times.
+    answers: Mutex<HashMap<String, Result<PathBuf, AssetRefusal>>>,
 }
 
 impl FsAssets {
@@ -85,12 +96,11 @@ impl FsAssets {
         Ok(FsAssets {
             base: base.canonicalize()?,
             root: root.canonicalize()?,
+            answers: Mutex::default(),
         })
     }
-}
 
-impl AssetSource for FsAssets {
-    fn locate(&self, reference: &str) -> Result<PathBuf, AssetRefusal> {
+    fn resolve(&self, reference: &str) -> Result<PathBuf, AssetRefusal> {
         // Windows exporters write `textures\wall.jpg`.
         let reference = reference.trim().replace('\\', "/");
         if is_url(&reference) {
@@ -112,9 +122,21 @@ impl AssetSource for FsAssets {
             return Err(AssetRefusal::OutsideRoot(self.root.clone()));
         }
         if !canonical.is_file() {
-            return Err(AssetRefusal::NotFound(canonical));
+            return Err(AssetRefusal::NotAFile(canonical));
         }
         Ok(canonical)
+    }
+}
+
+impl AssetSource for FsAssets {
+    fn locate(&self, reference: &str) -> Result<PathBuf, AssetRefusal> {
+        let answers = |answers: &mut HashMap<String, _>| {
+            (answers.entry(reference.to_owned()))
+                .or_insert_with(|| self.resolve(reference))
+                .clone()
+        };
+        // A poisoned lock only means another load panicked: its answers are still sound.
+        answers(&mut self.answers.lock().unwrap_or_else(PoisonError::into_inner))
     }
 }
 
@@ -183,6 +205,23 @@ mod tests {
         assert!(!is_url("C:/textures/a.png"));
         assert!(has_drive_letter("C:/textures/a.png"));
         assert!(!is_url("wall.png"));
+    }
+
+    /// A folder under a file's name is said to be one (it read "was not found at" a
+    /// path that exists), and asking again gets the same answer.
+    #[test]
+    fn a_folder_is_not_a_file_and_each_answer_stands() {
+        let root = std::env::temp_dir().join(format!("meshwalk-assets-{}", std::process::id()));
+        std::fs::create_dir_all(root.join("lib.mtl")).unwrap();
+        let assets = FsAssets::new(&root, &root).unwrap();
+        let folder = root.canonicalize().unwrap().join("lib.mtl");
+        for _ in 0..2 {
+            assert_eq!(
+                assets.locate("lib.mtl"),
+                Err(AssetRefusal::NotAFile(folder.clone()))
+            );
+        }
+        std::fs::remove_dir_all(&root).unwrap();
     }
 
     #[test]
