@@ -72,6 +72,11 @@ pub enum MeshError {
     /// Material ranges do not tile the triangles.
     #[error("material ranges do not cover triangles 0..{0} in order")]
     MaterialRanges(usize),
+    /// The geometry spans farther than an f32 measures: every coordinate is finite,
+    /// but the size of the box around them is not, and every distance taken as a
+    /// fraction of it would be 0.
+    #[error("spans farther than f32 coordinates measure (its bounding box's size overflows)")]
+    SizeNotFinite,
 }
 
 impl IndexedMesh {

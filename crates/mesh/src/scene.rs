@@ -122,6 +122,9 @@ impl Scene {
             if !(object.transform.is_finite() && bounds_finite) {
                 return Err((i, MeshError::TransformNotFinite));
             }
+            if !bounds.is_empty() && !bounds.size().is_finite() {
+                return Err((i, MeshError::SizeNotFinite));
+            }
             let material_count = self.materials.len();
             if object
                 .mesh
@@ -132,6 +135,11 @@ impl Scene {
                 return Err((i, MeshError::MaterialRanges(object.mesh.triangle_count())));
             }
         }
+        // Objects each of a measurable size may still lie too far apart to measure.
+        let bounds = self.aabb();
+        if !bounds.is_empty() && !bounds.size().is_finite() {
+            return Err((self.objects.len() - 1, MeshError::SizeNotFinite));
+        }
         Ok(())
     }
 }
@@ -139,6 +147,41 @@ impl Scene {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Coordinates each finite can span more than an f32 holds: the box's size is
+    /// infinite and every distance taken as a fraction of it 0 (`simplify` reported an
+    /// error of 0 on such a model). One object, or two far apart, is refused.
+    #[test]
+    fn a_scene_whose_size_overflows_is_refused() {
+        let object = |xs: [f32; 2]| Object {
+            mesh: IndexedMesh {
+                positions: vec![
+                    Vec3::new(xs[0], 0.0, 0.0),
+                    Vec3::new(xs[1], 1.0, 0.0),
+                    Vec3::Z,
+                ],
+                indices: vec![0, 1, 2],
+                material_ranges: vec![crate::MaterialRange {
+                    material: 0,
+                    first_triangle: 0,
+                    triangle_count: 1,
+                }],
+                ..IndexedMesh::default()
+            },
+            ..Object::default()
+        };
+        let scene = |objects| Scene {
+            objects,
+            materials: vec![Material::named("m")],
+            ..Scene::default()
+        };
+        let wide = scene(vec![object([-3e38, 3e38])]);
+        assert_eq!(wide.validate(), Err((0, MeshError::SizeNotFinite)));
+        let apart = scene(vec![object([-3e38, -3e38]), object([3e38, 3e38])]);
+        assert_eq!(apart.validate(), Err((1, MeshError::SizeNotFinite)));
+        let large = scene(vec![object([-1e30, -1e30]), object([1e30, 1e30])]);
+        assert_eq!(large.validate(), Ok(()));
+    }
 
     #[test]
     fn the_merged_surface_places_every_object() {
