@@ -747,6 +747,17 @@ fn a_nan_coordinate_is_refused() {
     );
     let bytes = nan.write(Encoding::Ascii, "double");
     assert_refused(&bytes, ":12", "vertex 1 has a non-finite position");
+    // A double past f32's range is named where it is, not once the scene is built.
+    let huge = PlyMesh {
+        positions: vec![[0.0, 0.0, 0.0], [1.0, 1e300, 0.0], [0.0, 1.0, 0.0]],
+        ..nan
+    };
+    let bytes = huge.write(Encoding::Ascii, "double");
+    assert_refused(
+        &bytes,
+        ":12",
+        "vertex 1 has a position (1e0, 1e300, 0e0) beyond f32's range",
+    );
 }
 
 #[test]

@@ -37,6 +37,14 @@ impl Vertices {
         if !position.is_finite() {
             return Err(format!("has a non-finite position {position}"));
         }
+        // Stored as f32 in the end (after recentring, which only shrinks values), as the
+        // OBJ reader checks too; else the scene's last check said "not finite", nowhere.
+        if position.abs().max_element() > f64::from(f32::MAX) {
+            let [x, y, z] = position.to_array();
+            return Err(format!(
+                "has a position ({x:e}, {y:e}, {z:e}) beyond f32's range"
+            ));
+        }
         self.positions.push(position);
         if let Some(normals) = &mut self.normals {
             let normal = DVec3::new(slot(Role::Nx), slot(Role::Ny), slot(Role::Nz));
