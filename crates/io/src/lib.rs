@@ -31,11 +31,12 @@ mod tds;
 mod write_glb;
 mod write_obj;
 
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 pub use assets::{AssetRefusal, AssetSource, FsAssets, NoAssets};
 pub use diagnostic::{Diagnostic, LoadError, Location};
-use meshwalk_mesh::{Origin, Scene, SceneBuilder, UpAxis};
+use meshwalk_mesh::{Origin, Scene, SceneBuilder, Texture, TextureSource, UpAxis};
 pub use save::{check_output, save, SaveFormat, WriteError};
 pub use write_glb::to_glb;
 pub use write_obj::{to_obj, ObjFiles};
@@ -84,6 +85,27 @@ impl Format {
 #[must_use]
 pub fn image_mime_type(bytes: &[u8]) -> Option<&'static str> {
     gltf::sniff_mime(bytes)
+}
+
+/// What is wrong with `texture` as a GLB's image, if anything: its first bytes are
+/// neither PNG nor JPEG, the two a GLB carries, so the ones meshwalk writes leave it out
+/// (which they did without a word). For a loader's warning.
+pub(crate) fn image_problem(texture: &Texture) -> Option<String> {
+    let head = match &texture.source {
+        TextureSource::File(path) => {
+            let mut head = [0u8; 8];
+            let read = std::fs::File::open(path).and_then(|mut f| f.read(&mut head));
+            head[..read.unwrap_or(0)].to_vec()
+        }
+        TextureSource::Embedded { bytes, .. } => bytes[..bytes.len().min(8)].to_vec(),
+        TextureSource::Missing => return None,
+    };
+    image_mime_type(&head).is_none().then(|| {
+        format!(
+            "texture `{}` is neither a PNG nor a JPEG image; a GLB leaves it out",
+            texture.uri
+        )
+    })
 }
 
 /// How to load.

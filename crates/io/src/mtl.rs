@@ -6,7 +6,7 @@ use std::path::Path;
 
 use meshwalk_mesh::{Material, Texture, TextureSource};
 
-use crate::{Context, Location};
+use crate::{image_problem, Context, Location};
 
 /// Materials defined by the library at `path`, which the model referenced as
 /// `reference` (texture paths in it are relative to the library's folder).
@@ -62,7 +62,11 @@ pub(crate) fn parse(
                         TextureSource::Missing
                     }
                 };
-                material.texture = Some(Texture { uri, source });
+                let texture = Texture { uri, source };
+                if let Some(problem) = image_problem(&texture) {
+                    warn(context, problem);
+                }
+                material.texture = Some(texture);
             }
             _ => {}
         }

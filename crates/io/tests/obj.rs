@@ -557,7 +557,16 @@ fn asset_root_widens_what_may_be_read() {
         ..LoadOptions::default()
     };
     let loaded = load(&model, &options).unwrap();
-    assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+    // Read, but said to be no image a GLB can carry (it was dropped without a word).
+    let warnings: Vec<String> = loaded.warnings.iter().map(ToString::to_string).collect();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(
+        warnings[0].ends_with(
+            "lib.mtl:3: texture `../materials/brick.png` is neither a PNG nor a JPEG image; \
+             a GLB leaves it out"
+        ),
+        "{warnings:?}"
+    );
     let brick = &loaded.scene.materials[0];
     assert_eq!(brick.base_color, [1.0, 0.0, 0.0, 1.0]);
     let texture = brick.texture.as_ref().unwrap();

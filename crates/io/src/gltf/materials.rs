@@ -4,7 +4,7 @@ use ::gltf::json;
 use meshwalk_mesh::{Material, Texture, TextureSource};
 
 use super::buffers::{decode_data_uri, is_data_uri, percent_decoded, Buffers};
-use crate::{Context, Location};
+use crate::{image_problem, Context, Location};
 
 /// Every material of the document, in order, so glTF material `i` is meshwalk's `i`.
 /// A texture that cannot be had is a warning and [`TextureSource::Missing`].
@@ -81,7 +81,13 @@ fn image_texture(
         (None, None) => Err("has neither a uri nor a bufferView".into()),
     };
     match found {
-        Ok((uri, source)) => Texture { uri, source },
+        Ok((uri, source)) => {
+            let texture = Texture { uri, source };
+            if let Some(problem) = image_problem(&texture) {
+                context.warn(here(), problem);
+            }
+            texture
+        }
         Err(why) => {
             context.warn(here(), format!("{why}; the material keeps its base colour"));
             missing(

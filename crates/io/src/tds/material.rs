@@ -5,7 +5,7 @@ use std::collections::HashMap;
 use meshwalk_mesh::{Material, SceneBuilder, Texture, TextureSource};
 
 use super::chunk::{Chunk, Read};
-use crate::{Context, Location};
+use crate::{image_problem, Context, Location};
 
 const NAME: u16 = 0xA000;
 const DIFFUSE: u16 = 0xA020;
@@ -121,11 +121,15 @@ fn locate_texture(
         Err(refusal) => {
             let message =
                 format!("texture {uri} of material '{material}' {refusal}; using its colour");
-            context.warn(location, message);
+            context.warn(location.clone(), message);
             TextureSource::Missing
         }
     };
-    Texture { uri, source }
+    let texture = Texture { uri, source };
+    if let Some(problem) = image_problem(&texture) {
+        context.warn(location, format!("{problem} (material '{material}')"));
+    }
+    texture
 }
 
 /// Materials by name, so face groups find theirs and a name is added once.
