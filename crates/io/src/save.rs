@@ -106,8 +106,11 @@ pub fn check_output(path: &Path, overwrite: bool) -> Result<(), WriteError> {
     }
 }
 
-/// The OBJ, its MTL, and embedded textures as `<stem>-texture<i>.<ext>` files, since
-/// an MTL can only point at files.
+/// The OBJ, its MTL, and as `<stem>-texture<i>.<ext>` files beside them the embedded
+/// textures (an MTL can only point at files) and those of files outside the output's
+/// folder: a path climbing out of it is one that meshwalk, reading the OBJ again,
+/// refuses (it reads only under the model's folder unless told otherwise), so a
+/// converted model would have lost its textures.
 fn obj_files(scene: &Scene, path: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, WriteError> {
     let folder = path
         .parent()
@@ -127,7 +130,20 @@ fn obj_files(scene: &Scene, path: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, Writ
         .iter()
         .enumerate()
         .map(|(i, material)| match &material.texture.as_ref()?.source {
-            TextureSource::File(texture) => Some(relative_reference(&folder, texture)),
+            TextureSource::File(texture) => {
+                let reference = relative_reference(&folder, texture);
+                let inside = !reference.starts_with("../") && Path::new(&reference).is_relative();
+                match std::fs::read(texture) {
+                    Ok(bytes) if !inside => {
+                        let extension = (texture.extension())
+                            .map_or("png".into(), |e| e.to_string_lossy().to_lowercase());
+                        let name = format!("{stem}-texture{i}.{extension}");
+                        files.push((path.with_file_name(&name), bytes));
+                        Some(name)
+                    }
+                    _ => Some(reference),
+                }
+            }
             TextureSource::Embedded { mime_type, bytes } => {
                 let extension = if mime_type == "image/png" {
                     "png"

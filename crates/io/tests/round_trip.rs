@@ -195,3 +195,38 @@ fn check_output_refuses_what_save_would() {
     );
     assert!(check_output(Path::new("hall.glb"), true).is_ok());
 }
+
+/// An OBJ written away from its textures stands alone: a texture outside its folder is
+/// copied beside it (a path climbing out of the folder is one meshwalk refuses to read
+/// the OBJ back with), one inside is pointed at where it is.
+#[test]
+fn an_obj_written_elsewhere_carries_its_textures_along() {
+    let dir = TempDir::new("obj-textures");
+    let models = dir.0.join("models");
+    std::fs::create_dir_all(&models).unwrap();
+    std::fs::write(models.join("brick.png"), b"\x89PNG\r\n\x1a\nnot much more").unwrap();
+    std::fs::write(models.join("hall.mtl"), "newmtl brick\nmap_Kd brick.png\n").unwrap();
+    let hall = models.join("hall.obj");
+    std::fs::write(
+        &hall,
+        "mtllib hall.mtl\nusemtl brick\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n",
+    )
+    .unwrap();
+    let elsewhere = dir.0.join("out");
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    let copy = elsewhere.join("copy.obj");
+    let written = save(&load_scene(&hall), &copy, false).unwrap();
+    assert!(
+        written.contains(&elsewhere.join("copy-texture0.png")),
+        "{written:?}"
+    );
+    let again = load(&copy, &LoadOptions::default()).unwrap();
+    assert!(again.warnings.is_empty(), "{:?}", again.warnings);
+    let texture = again.scene.materials[0].texture.as_ref().unwrap();
+    assert_eq!(texture.uri, "copy-texture0.png");
+    let beside = models.join("beside.obj");
+    let written = save(&load_scene(&hall), &beside, false).unwrap();
+    assert_eq!(written.len(), 2, "{written:?}");
+    let mtl = std::fs::read_to_string(models.join("beside.mtl")).unwrap();
+    assert!(mtl.contains("map_Kd brick.png"), "{mtl}");
+}
