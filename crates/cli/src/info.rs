@@ -75,8 +75,19 @@ struct ObjectReport {
 
 pub fn run(args: &InfoArgs) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
+    let mut failed = 0;
     for file in &args.files {
-        let loaded = args.load.load(file)?;
+        // One file that cannot be read does not keep the others from being described.
+        let loaded = match args.load.load(file) {
+            Ok(loaded) => loaded,
+            Err(error) if args.files.len() > 1 => {
+                out.flush()?;
+                eprintln!("error: {}", crate::one_line(&error));
+                failed += 1;
+                continue;
+            }
+            Err(error) => return Err(error),
+        };
         let report = report(file.display().to_string(), &loaded.scene);
         if args.json {
             serde_json::to_writer_pretty(&mut out, &report)?;
@@ -84,6 +95,9 @@ pub fn run(args: &InfoArgs) -> anyhow::Result<()> {
         } else {
             print_text(&mut out, &report, args.all)?;
         }
+    }
+    if failed > 0 {
+        anyhow::bail!("{failed} of {} files could not be read", args.files.len());
     }
     Ok(())
 }

@@ -66,7 +66,7 @@ fn main() -> ExitCode {
 
 /// The error and its causes, joined by ": ", leaving out a cause that the message
 /// already says (an error whose text quotes its source, as most of ours do).
-fn one_line(error: &anyhow::Error) -> String {
+pub(crate) fn one_line(error: &anyhow::Error) -> String {
     let mut line = String::new();
     for cause in error.chain() {
         let text = cause.to_string();

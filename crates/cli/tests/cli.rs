@@ -42,6 +42,28 @@ fn info_json_is_machine_readable() {
     assert_eq!(report["topology"]["non_manifold_edges"], 0);
 }
 
+/// A file that cannot be read among several is said, and the rest are described
+/// still (it stopped at the first); the run fails, saying how many.
+#[test]
+fn info_describes_every_file_it_can_and_fails_for_the_others() {
+    let output = meshwalk(&["info", "--json", CAMPUS, "no/such.obj", CAMPUS]);
+    assert_eq!(output.status.code(), Some(1));
+    let reports: Vec<serde_json::Value> = serde_json::Deserializer::from_str(&stdout(&output))
+        .into_iter()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    assert_eq!(reports.len(), 2);
+    let message = stderr(&output);
+    assert!(
+        message.contains("error: no/such.obj: cannot open"),
+        "{message}"
+    );
+    assert!(
+        message.ends_with("error: 1 of 3 files could not be read\n"),
+        "{message}"
+    );
+}
+
 #[test]
 fn a_bad_file_is_one_line_naming_the_place_and_a_failure() {
     let dir = TempDir::new("bad");
