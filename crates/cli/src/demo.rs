@@ -7,7 +7,7 @@ use clap::Args;
 use meshwalk_campus::{generate, Campus, CampusOptions, MAX_DETAIL, MIN_DETAIL};
 use meshwalk_package::config::{GeoConfig, SpawnConfig};
 use meshwalk_package::{build_scene_site, SceneConfig};
-use meshwalk_serve::{DEFAULT_HOST, DEFAULT_PORT};
+use meshwalk_serve::{check_port, DEFAULT_HOST, DEFAULT_PORT};
 
 use crate::build::{announce_viewer, print_summary, Bars, SiteArgs};
 use crate::serve::ServeArgs;
@@ -45,6 +45,10 @@ fn parse_detail(value: &str) -> Result<f64, String> {
 }
 
 pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
+    if !args.no_serve {
+        // Said before the campus is built, not after.
+        check_port(args.host, args.port)?;
+    }
     let options = args.site.options(&args.output)?;
     announce_viewer(&options);
     let started = Instant::now();

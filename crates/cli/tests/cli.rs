@@ -731,6 +731,22 @@ fn simplify_writes_no_model_of_no_triangles() {
     assert!(!Path::new(&out).exists());
 }
 
+/// A busy port is said before the campus is built (it was said after the build).
+#[test]
+fn demo_says_a_busy_port_before_building() {
+    let busy = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = busy.local_addr().unwrap().port().to_string();
+    let dir = TempDir::new("demo-port");
+    let site = dir.join("site");
+    let output = meshwalk(&["demo", "--port", &port, "-o", &site, "--detail", "0.05"]);
+    assert_eq!(output.status.code(), Some(1));
+    assert_eq!(
+        stderr(&output).trim_end(),
+        format!("error: port {port} is in use: pick another with --port")
+    );
+    assert!(!Path::new(&site).exists());
+}
+
 /// The campus detail is a number in range; NaN went through `clamp` untouched.
 #[test]
 fn demo_refuses_a_detail_out_of_range() {

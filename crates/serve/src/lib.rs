@@ -45,7 +45,7 @@ use std::path::PathBuf;
 pub use error::ServeError;
 pub use lan::{lan_urls, urls_for};
 pub use qr::qr_code;
-pub use server::{serve_blocking, spawn, RunningServer, Server};
+pub use server::{check_port, serve_blocking, spawn, RunningServer, Server};
 
 /// The host `meshwalk serve` listens on unless told otherwise: this machine only.
 pub const DEFAULT_HOST: IpAddr = IpAddr::V4(Ipv4Addr::LOCALHOST);

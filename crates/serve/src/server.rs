@@ -2,7 +2,7 @@
 
 use std::future::Future;
 use std::io;
-use std::net::SocketAddr;
+use std::net::{IpAddr, SocketAddr};
 use std::path::{Path, PathBuf};
 use std::thread::JoinHandle;
 
@@ -171,6 +171,16 @@ fn site_root(root: &Path) -> Result<PathBuf, ServeError> {
             path: root.to_path_buf(),
         })
     }
+}
+
+/// Whether `host:port` can be listened on now, for a command that serves after long
+/// work (`meshwalk demo` builds a campus first) to say at once that it cannot. The
+/// port is let go again: another process may still take it before the server does.
+pub fn check_port(host: IpAddr, port: u16) -> Result<(), ServeError> {
+    let addr = SocketAddr::new(host, port);
+    std::net::TcpListener::bind(addr)
+        .map(drop)
+        .map_err(|source| bind_error(addr, source))
 }
 
 fn bind_error(addr: SocketAddr, source: io::Error) -> ServeError {
