@@ -203,9 +203,15 @@ fn parse_lod_ratio(value: &str) -> Result<f32, String> {
 }
 
 fn check_lod_ratios(ratios: &[f32]) -> anyhow::Result<()> {
-    let decreasing = ratios.windows(2).all(|w| w[1] < w[0]);
-    if ratios.is_empty() || !decreasing || ratios.iter().any(|&r| !(r > 0.0 && r < 1.0)) {
-        bail!("--lods needs decreasing fractions between 0 and 1, e.g. 0.5,0.25,0.1");
+    const NEEDS: &str = "--lods needs decreasing fractions between 0 and 1, e.g. 0.5,0.25,0.1";
+    if let Some(r) = ratios.iter().find(|&&r| !(r > 0.0 && r < 1.0)) {
+        bail!("{NEEDS} ({r} is not between 0 and 1)");
+    }
+    if let Some(w) = ratios.windows(2).find(|w| w[1] >= w[0]) {
+        bail!("{NEEDS} ({} does not come below {})", w[1], w[0]);
+    }
+    if ratios.is_empty() {
+        bail!("{NEEDS}");
     }
     Ok(())
 }

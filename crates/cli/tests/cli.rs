@@ -663,10 +663,11 @@ fn simplify_keeps_every_face_facing_its_nearest_original_when_strict() {
 
 #[test]
 fn simplify_rejects_rising_levels() {
-    let output = meshwalk(&["simplify", CAMPUS, "x.glb", "--lods", "0.5,0.6"]);
+    let output = meshwalk(&["simplify", CAMPUS, "x.glb", "--lods", "0.5,0.5"]);
     assert_eq!(output.status.code(), Some(1));
     assert!(
-        stderr(&output).contains("--lods needs decreasing fractions"),
+        stderr(&output).contains("--lods needs decreasing fractions")
+            && stderr(&output).contains("(0.5 does not come below 0.5)"),
         "{}",
         stderr(&output)
     );
@@ -793,7 +794,8 @@ fn simplify_refuses_out_of_range_numbers_and_missing_folders_in_one_line() {
         (
             "--lods",
             "-0.5,0.2",
-            "--lods needs decreasing fractions between 0 and 1, e.g. 0.5,0.25,0.1",
+            "--lods needs decreasing fractions between 0 and 1, e.g. 0.5,0.25,0.1 (-0.5 is not \
+             between 0 and 1)",
         ),
     ] {
         let output = meshwalk(&["simplify", CAMPUS, &out, flag, value]);
