@@ -159,6 +159,10 @@ fn document(json_bytes: &[u8], in_glb: bool, context: &Context) -> Result<json::
     if container::is_glb(json_bytes) {
         return Err(context.error(Location::File, "the GLB's JSON chunk is not JSON"));
     }
+    // The spec asks for none, but editors on Windows write one: it says nothing.
+    let json_bytes = json_bytes
+        .strip_prefix(b"\xEF\xBB\xBF")
+        .unwrap_or(json_bytes);
     let root = match ::gltf::Gltf::from_slice_without_validation(json_bytes) {
         Ok(gltf) => gltf.document.into_json(),
         Err(::gltf::Error::Deserialize(error)) => return Err(json_error(&error, in_glb, context)),
@@ -246,6 +250,11 @@ fn validation_message(error: ValidationError) -> &'static str {
 }
 
 /// The origin and units meshwalk wrote into `asset.extras`, or zero and metres.
+/// The units a frame's `metersPerUnit` may name: nanometres to a million kilometres.
+/// Outside, it is a mistake (1e-320 was copied through, and every position scaled to 0).
+const MIN_METERS_PER_UNIT: f64 = 1e-9;
+const MAX_METERS_PER_UNIT: f64 = 1e9;
+
 fn scene_frame(asset: &json::Asset, context: &mut Context) -> (DVec3, f64) {
     let default = (DVec3::ZERO, 1.0);
     let Some(extras) = asset.extras.as_deref() else {
@@ -265,7 +274,7 @@ fn scene_frame(asset: &json::Asset, context: &mut Context) -> (DVec3, f64) {
     let meters_per_unit = frame
         .get("metersPerUnit")
         .and_then(serde_json::Value::as_f64)
-        .filter(|m| m.is_finite() && *m > 0.0);
+        .filter(|m| (MIN_METERS_PER_UNIT..=MAX_METERS_PER_UNIT).contains(m));
     if origin.is_none() || meters_per_unit.is_none() {
         context.warn(
             Location::Item("asset".into()),

@@ -42,9 +42,16 @@ pub(crate) fn parse(bytes: &[u8], context: &mut Context) -> Built {
 }
 
 /// Lines joined across trailing-backslash continuations, numbered by their first
-/// physical line; borrowed from `text` unless they continue.
+/// physical line; borrowed from `text` unless they continue. A file without a line feed
+/// but with carriage returns ends its lines with those (classic Mac OS): read by line
+/// feeds, it was one line, and "contained no triangles".
 fn logical_lines(text: &str) -> impl Iterator<Item = (usize, Cow<'_, str>)> + '_ {
-    let mut physical = text.split('\n').enumerate();
+    let end = if !text.contains('\n') && text.contains('\r') {
+        '\r'
+    } else {
+        '\n'
+    };
+    let mut physical = text.split(end).enumerate();
     std::iter::from_fn(move || {
         let (index, first) = physical.next()?;
         if !first.trim_end().ends_with('\\') {

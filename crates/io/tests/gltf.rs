@@ -745,3 +745,24 @@ fn nodes_that_multiply_a_mesh_past_the_limit_are_refused_before_reading() {
         "forest.glb: node 500: brings the mesh nodes' vertices past 50000000",
     );
 }
+
+/// A `.gltf` that an editor saved with a byte-order mark loads (it failed with
+/// "expected value"), and a frame whose `metersPerUnit` is no unit (1e-320, which
+/// scaled every position to 0) is warned of and taken as metres.
+#[test]
+fn a_byte_order_mark_is_skipped_and_a_unit_out_of_range_is_refused() {
+    let bin = triangle_bin(TRIANGLE, [0, 1, 2]);
+    let mut json = triangle_json(bin.len(), Some(&data_uri(&bin)));
+    let mut text = b"\xEF\xBB\xBF".to_vec();
+    text.extend(serde_json::to_vec(&json).unwrap());
+    let loaded = load(&text, "bom.gltf").unwrap();
+    assert_eq!(loaded.scene.objects[0].mesh.positions[2], Vec3::Y);
+    json["asset"]["extras"] =
+        json!({ "meshwalk": { "origin": [0, 0, 0], "metersPerUnit": 1e-320 } });
+    let loaded = load(&serde_json::to_vec(&json).unwrap(), "tiny.gltf").unwrap();
+    assert_eq!(loaded.scene.meters_per_unit, 1.0);
+    assert_names(
+        &loaded.warnings[0].to_string(),
+        "tiny.gltf: asset: extras.meshwalk has no valid origin or metersPerUnit; defaults used",
+    );
+}

@@ -323,6 +323,18 @@ fn line_continuations_join_lines() {
     assert_eq!(scene.triangle_count(), 1);
 }
 
+/// Classic Mac OS ended lines with a carriage return alone: such a file read as one
+/// line and "contained no triangles". Its lines count for errors too.
+#[test]
+fn carriage_returns_alone_end_lines() {
+    let scene = parse("v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 3\r").unwrap().scene;
+    assert_eq!(scene.triangle_count(), 1);
+    assert_eq!(
+        error("v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 9\r"),
+        "test.obj:4: vertex index 9 is out of range: 3 defined so far"
+    );
+}
+
 #[test]
 fn bytes_that_are_not_utf8_read_as_replacement_characters_and_keep_line_numbers() {
     let bytes = b"o caf\xe9\nv 0 0 0\nv 1 0 \\\n0\nv 0 1 0\nf 1 2 3\nf 1 2 7\n";
