@@ -1,6 +1,9 @@
+use std::io::IsTerminal;
 use std::path::PathBuf;
+use std::time::Duration;
 
 use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use meshwalk_mesh::{IndexedMesh, Scene};
 use meshwalk_simplify::{compare, CompareOptions, OneSided};
 
@@ -60,7 +63,9 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         area_samples: args.samples,
         seed: args.seed,
     };
+    let spinner = measuring(2 * args.samples);
     let result = compare(&a, &surface(&other), &options);
+    spinner.finish_and_clear();
     let diagonal = result.diagonal;
     let uv = result.uv_a_to_b.zip(result.uv_b_to_a);
     if args.json {
@@ -110,4 +115,22 @@ fn length(x: f64) -> String {
     } else {
         format!("{x:.6e}")
     }
+}
+
+/// A spinner with the time so far while the samples are measured (10 million take half
+/// a minute, which was silence), on a terminal only.
+fn measuring(samples: usize) -> ProgressBar {
+    let target = if std::io::stderr().is_terminal() {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    };
+    let spinner = ProgressBar::with_draw_target(None, target);
+    spinner.set_style(
+        ProgressStyle::with_template("{spinner} measuring {msg} {elapsed}")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+    );
+    spinner.set_message(format!("{samples} samples and the vertices of both"));
+    spinner.enable_steady_tick(Duration::from_millis(200));
+    spinner
 }
