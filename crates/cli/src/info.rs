@@ -2,6 +2,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
+use meshwalk_io::printable;
 use meshwalk_mesh::{topology_stats, Scene, TextureSource, TopologyStats};
 use serde::Serialize;
 
@@ -210,7 +211,8 @@ fn print_text(out: &mut impl Write, report: &Report, all: bool) -> std::io::Resu
     )?;
     writeln!(out, "  materials   {}", report.materials.len())?;
     for m in &report.materials {
-        let texture = match (&m.texture, m.texture_found) {
+        // Names and paths come from the file: printed, they may not steer the terminal.
+        let texture = match (m.texture.as_deref().map(printable), m.texture_found) {
             (Some(uri), true) => format!("  texture {uri}"),
             (Some(uri), false) => format!("  texture {uri} (missing)"),
             (None, _) => String::new(),
@@ -219,14 +221,15 @@ fn print_text(out: &mut impl Write, report: &Report, all: bool) -> std::io::Resu
         writeln!(
             out,
             "    {}  colour ({r:.3}, {g:.3}, {b:.3}, {a:.3}){texture}",
-            m.name
+            printable(&m.name)
         )?;
     }
     if report.objects > 1 {
         writeln!(out, "  {:>10} {:>10}  object", "triangles", "vertices")?;
         let shown = if all { report.objects } else { LISTED_OBJECTS };
         for o in report.per_object.iter().take(shown) {
-            writeln!(out, "  {:>10} {:>10}  {}", o.triangles, o.vertices, o.name)?;
+            let name = printable(&o.name);
+            writeln!(out, "  {:>10} {:>10}  {name}", o.triangles, o.vertices)?;
         }
         if report.objects > shown {
             writeln!(

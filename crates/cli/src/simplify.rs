@@ -5,6 +5,7 @@ use std::time::{Duration, Instant};
 use anyhow::bail;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use meshwalk_io::printable;
 use meshwalk_mesh::{Object, Scene};
 use meshwalk_simplify::{
     error_profile, simplify_with_progress, Placement, Refusals, SimplifyError, SimplifyOptions,
@@ -352,8 +353,8 @@ fn simplify_scene(
     );
     if let Some(first) = short_of_target.first() {
         let objects = match short_of_target.len() {
-            1 => format!("`{first}`"),
-            n => format!("{n} objects (e.g. `{first}`)"),
+            1 => format!("`{}`", printable(first)),
+            n => format!("{n} objects (e.g. `{}`)", printable(first)),
         };
         eprintln!(
             "note: {objects} stopped short of the target: {}",

@@ -42,6 +42,24 @@ fn info_json_is_machine_readable() {
     assert_eq!(report["topology"]["non_manifold_edges"], 0);
 }
 
+/// Object names come from the file: printed, a control character is its escape, so
+/// that a name cannot clear the screen or set the terminal's title.
+#[test]
+fn info_prints_names_that_cannot_steer_the_terminal() {
+    let dir = TempDir::new("names");
+    let model = dir.join("escape.obj");
+    std::fs::write(
+        &model,
+        "o a\x1b[2Jb\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\no c\nv 0 0 1\nf 1 2 4\n",
+    )
+    .unwrap();
+    let output = meshwalk(&["info", &model]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let text = stdout(&output);
+    assert!(!text.contains('\x1b'), "{text:?}");
+    assert!(text.contains("a\\u{1b}[2Jb"), "{text}");
+}
+
 /// A file that cannot be read among several is said, and the rest are described
 /// still (it stopped at the first); the run fails, saying how many.
 #[test]

@@ -1,3 +1,4 @@
+use std::borrow::Cow;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -68,6 +69,25 @@ impl fmt::Display for Diagnostic {
     }
 }
 
+/// `text` (a name or a path out of a file) as it may go to a terminal: line breaks as
+/// spaces, other control characters as their escapes, so that a name cannot move the
+/// cursor, clear the screen or set the window's title.
+#[must_use]
+pub fn printable(text: &str) -> Cow<'_, str> {
+    if !text.chars().any(char::is_control) {
+        return Cow::Borrowed(text);
+    }
+    let mut line = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        match c {
+            '\n' | '\r' => line.push(' '),
+            c if c.is_control() => line.extend(c.escape_default()),
+            c => line.push(c),
+        }
+    }
+    Cow::Owned(line)
+}
+
 /// Longest message a diagnostic prints whole; a longer one keeps its start and end (see
 /// [`one_terminal_line`]).
 const MAX_MESSAGE_CHARS: usize = 400;
@@ -77,14 +97,7 @@ const MAX_MESSAGE_CHARS: usize = 400;
 /// screen), and past [`MAX_MESSAGE_CHARS`] the middle gives way to "…", keeping what
 /// is wrong at the end (a quoted 100,000-digit number made a 100 KB line).
 fn one_terminal_line(message: &str) -> String {
-    let mut line = String::with_capacity(message.len().min(4 * MAX_MESSAGE_CHARS));
-    for c in message.chars() {
-        match c {
-            '\n' | '\r' => line.push(' '),
-            c if c.is_control() => line.extend(c.escape_default()),
-            c => line.push(c),
-        }
-    }
+    let line = printable(message).into_owned();
     let count = line.chars().count();
     if count <= MAX_MESSAGE_CHARS {
         return line;

@@ -35,7 +35,7 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 
 pub use assets::{AssetRefusal, AssetSource, FsAssets, NoAssets};
-pub use diagnostic::{Diagnostic, LoadError, Location};
+pub use diagnostic::{printable, Diagnostic, LoadError, Location};
 use meshwalk_mesh::{Origin, Scene, SceneBuilder, Texture, TextureSource, UpAxis};
 pub use save::{check_output, save, SaveFormat, WriteError};
 pub use write_glb::to_glb;
