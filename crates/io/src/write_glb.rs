@@ -10,8 +10,12 @@
 //! written file round-trips through meshwalk. The same scene always gives the same
 //! bytes: nothing here iterates a hash map, and JSON keys are sorted.
 
+use std::collections::BTreeMap;
+
 use meshwalk_geom::{Mat3, Mat4, Vec2, Vec3};
 use meshwalk_mesh::{vertex_normals, Material, Object, Scene, TextureSource};
+use serde::Serialize;
+use serde_json::value::RawValue;
 use serde_json::{json, Map, Value};
 
 use crate::gltf::{frame_extras, sniff_mime};
@@ -52,56 +56,63 @@ pub fn to_glb(scene: &Scene) -> Result<Vec<u8>, WriteError> {
     let mut meshes = Vec::new();
     for object in &scene.objects {
         let mesh = (object.mesh.triangle_count() > 0).then(|| {
-            meshes.push(mesh_json(object, &mut binary));
+            meshes.push(compact(&mesh_json(object, &mut binary)));
             meshes.len() - 1
         });
-        nodes.push(node_json(object, mesh));
+        nodes.push(compact(&node_json(object, mesh)));
     }
-    let mut root = Map::new();
-    root.insert(
-        "asset".into(),
-        json!({
-            "version": "2.0",
-            "generator": concat!("meshwalk ", env!("CARGO_PKG_VERSION")),
-            "extras": frame_extras(scene.origin, scene.meters_per_unit),
-        }),
-    );
-    root.insert("scene".into(), json!(0));
+    // Keys in sorted order, as a JSON map would have them.
+    let mut root: BTreeMap<&str, Box<RawValue>> = BTreeMap::new();
+    let asset = json!({
+        "version": "2.0",
+        "generator": concat!("meshwalk ", env!("CARGO_PKG_VERSION")),
+        "extras": frame_extras(scene.origin, scene.meters_per_unit),
+    });
+    root.insert("asset", compact(&asset));
+    root.insert("scene", compact(&0));
     let mut default_scene = Map::new();
-    insert_nonempty(
-        &mut default_scene,
-        "nodes",
-        (0..nodes.len()).map(|n| json!(n)).collect(),
-    );
-    root.insert("scenes".into(), json!([default_scene]));
-    insert_nonempty(&mut root, "nodes", nodes);
-    insert_nonempty(&mut root, "meshes", meshes);
-    insert_nonempty(&mut root, "materials", materials);
+    if !nodes.is_empty() {
+        default_scene.insert("nodes".into(), json!((0..nodes.len()).collect::<Vec<_>>()));
+    }
+    root.insert("scenes", compact(&[default_scene]));
+    insert_nonempty(&mut root, "nodes", &nodes);
+    insert_nonempty(&mut root, "meshes", &meshes);
+    insert_nonempty(&mut root, "materials", &materials);
     if !images.json.is_empty() {
-        root.insert("images".into(), Value::Array(images.json));
-        root.insert("textures".into(), Value::Array(images.textures));
-        root.insert(
-            "samplers".into(),
-            json!([{ "wrapS": REPEAT, "wrapT": REPEAT, "magFilter": LINEAR, "minFilter": LINEAR_MIPMAP_LINEAR }]),
-        );
+        root.insert("images", compact(&images.json));
+        root.insert("textures", compact(&images.textures));
+        let sampler = json!({ "wrapS": REPEAT, "wrapT": REPEAT, "magFilter": LINEAR, "minFilter": LINEAR_MIPMAP_LINEAR });
+        root.insert("samplers", compact(&[sampler]));
     }
     if !binary.bytes.is_empty() {
         root.insert(
-            "buffers".into(),
-            json!([{ "byteLength": binary.bytes.len() }]),
+            "buffers",
+            compact(&[json!({ "byteLength": binary.bytes.len() })]),
         );
-        root.insert("bufferViews".into(), Value::Array(binary.views));
-        root.insert("accessors".into(), Value::Array(binary.accessors));
+        root.insert("bufferViews", compact(&binary.views));
+        root.insert("accessors", compact(&binary.accessors));
     }
-    let text = serde_json::to_vec(&Value::Object(root))
+    let text = serde_json::to_vec(&root)
         .map_err(|e| WriteError::Invalid(format!("cannot encode the glTF JSON: {e}")))?;
     container(text, binary.bytes)
 }
 
+/// `value` as compact JSON text. The document is assembled from such pieces, each
+/// written as soon as it is made: held as a tree of JSON maps to the end, every map
+/// costs a B-tree node of several hundred bytes, and 200,000 objects took 1.5 GB.
+fn compact(value: &(impl Serialize + ?Sized)) -> Box<RawValue> {
+    // What is compacted here is JSON values and lists of them, all of which serialize.
+    serde_json::value::to_raw_value(value).expect("a JSON value serializes")
+}
+
 /// glTF forbids empty arrays, so empty lists are left out.
-fn insert_nonempty(map: &mut Map<String, Value>, key: &str, values: Vec<Value>) {
+fn insert_nonempty<'a>(
+    root: &mut BTreeMap<&'a str, Box<RawValue>>,
+    key: &'a str,
+    values: &[impl Serialize],
+) {
     if !values.is_empty() {
-        map.insert(key.into(), Value::Array(values));
+        root.insert(key, compact(values));
     }
 }
 
@@ -109,8 +120,8 @@ fn insert_nonempty(map: &mut Map<String, Value>, key: &str, values: Vec<Value>) 
 #[derive(Default)]
 struct Binary {
     bytes: Vec<u8>,
-    views: Vec<Value>,
-    accessors: Vec<Value>,
+    views: Vec<Box<RawValue>>,
+    accessors: Vec<Box<RawValue>>,
 }
 
 impl Binary {
@@ -126,13 +137,13 @@ impl Binary {
         }
         self.bytes.extend_from_slice(data);
         self.bytes.resize(self.bytes.len().next_multiple_of(4), 0);
-        self.views.push(view);
+        self.views.push(compact(&view));
         self.views.len() - 1
     }
 
     /// Appends an accessor; returns its index.
     fn accessor(&mut self, accessor: Value) -> usize {
-        self.accessors.push(accessor);
+        self.accessors.push(compact(&accessor));
         self.accessors.len() - 1
     }
 
