@@ -30,7 +30,7 @@ pub struct BuildArgs {
     #[arg(long, value_name = "DIR")]
     pub asset_root: Option<PathBuf>,
     /// Triangles each level keeps, as fractions of full detail, finest first
-    /// (default: scene.toml's, else 0.5,0.25,0.1).
+    /// (default: scene.toml's, else 0.5,0.25,0.1,0.03).
     #[arg(long, value_name = "RATIOS", value_delimiter = ',')]
     pub lods: Option<Vec<f32>>,
 }

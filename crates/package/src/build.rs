@@ -343,19 +343,23 @@ fn pick_index(scene: &PackScene, levels: &[Vec<Level>]) -> Result<CollisionIndex
     let options = CollisionOptions {
         eye_height_m: height,
         obstacle_height_m: height,
-        cell_size_m: pick_cell_size(size),
+        cell_size_m: pick_cell_size(size, height),
     };
     Ok(CollisionIndex::build(&meshes, &options)?)
 }
 
 /// Cells of the pick index: the scene's larger horizontal side over [`PICK_CELLS`] (the
 /// cells only serve walker-style segment queries, which nothing asks of this index).
-fn pick_cell_size(size: Vec3) -> Option<f32> {
-    let side = size.x.max(size.z);
+fn pick_cell_size(size: Vec3, height: f32) -> Option<f32> {
+    let side = size.x.max(size.z).max(height);
     (side.is_finite() && side > 0.0).then(|| side / PICK_CELLS)
 }
 
-/// Columns of the pick index's grid along its longer side.
+/// Cells of the pick index's grid along its longest side, the height it covers
+/// included: cells sized by the horizontal sides alone stacked a layer each for a tall
+/// or a small scene (a 20 m tower base 150 m high: 17 × 17 × 301 cells for 10
+/// triangles; the bunny in millimetres, 4.4 MB; at a micrometre a unit, the grid did
+/// not fit in memory).
 const PICK_CELLS: f32 = 16.0;
 
 /// SHA-256 over everything that shapes the output: the format and generator, the
@@ -514,7 +518,7 @@ fn assemble(
         latitude_deg: g.latitude_deg,
         longitude_deg: g.longitude_deg,
         altitude_m: g.altitude_m,
-        heading_deg: g.heading_deg.rem_euclid(360.0),
+        heading_deg: heading(g.heading_deg),
         origin_model: to_model(g.origin),
     });
     let spawn = match config.spawn {
@@ -578,6 +582,17 @@ fn assemble(
             triangles: pick.triangle_count() as u32,
         },
         totals,
+    }
+}
+
+/// A heading in degrees as the manifest holds it, in [0, 360). `rem_euclid` alone rounds
+/// a tiny negative heading (-1e-20) up to 360 itself.
+fn heading(degrees: f64) -> f64 {
+    let turned = degrees.rem_euclid(360.0);
+    if turned < 360.0 {
+        turned
+    } else {
+        0.0
     }
 }
 
@@ -716,5 +731,18 @@ fn report(
         total_time: started.elapsed(),
         warnings,
         manifest,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::heading;
+
+    #[test]
+    fn a_heading_is_in_0_to_360() {
+        assert_eq!(heading(-1e-20), 0.0);
+        assert_eq!(heading(-90.0), 270.0);
+        assert_eq!(heading(720.5), 0.5);
+        assert!(heading(-1e-12) < 360.0);
     }
 }

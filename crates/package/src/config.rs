@@ -233,15 +233,20 @@ impl SceneConfig {
 
     fn check(&self) -> Result<(), String> {
         if let Some(m) = self.meters_per_unit {
-            if !(m.is_finite() && m > 0.0) {
+            if !(MIN_METERS_PER_UNIT..=MAX_METERS_PER_UNIT).contains(&m) {
                 return Err(format!(
-                    "meters_per_unit is {m}, expected a positive number"
+                    "meters_per_unit is {}, expected 1e-6 (a micrometre) to 1e6 (a thousand \
+                     kilometres)",
+                    number(m)
                 ));
             }
         }
         if let Some(h) = self.eye_height_m {
-            if !(h.is_finite() && h > 0.0) {
-                return Err(format!("eye_height_m is {h}, expected a positive number"));
+            if !(h > 0.0 && h <= MAX_EYE_HEIGHT_M) {
+                return Err(format!(
+                    "eye_height_m is {}, expected a height above 0 and up to {MAX_EYE_HEIGHT_M} m",
+                    number(h)
+                ));
             }
         }
         if let Some(ratios) = &self.lod_ratios {
@@ -256,12 +261,13 @@ impl SceneConfig {
                     geo.latitude_deg, geo.longitude_deg
                 ));
             }
-            if !(geo.altitude_m.is_finite()
-                && geo.heading_deg.is_finite()
-                && geo.origin.iter().all(|c| c.is_finite()))
-            {
-                return Err("georeference has a non-finite value".into());
+            if !(geo.altitude_m.is_finite() && geo.heading_deg.is_finite()) {
+                return Err(format!(
+                    "georeference altitude_m {} and heading_deg {} must be finite",
+                    geo.altitude_m, geo.heading_deg
+                ));
             }
+            check_point("[georeference] origin", geo.origin)?;
         }
         if let Some(simplify) = &self.simplify {
             simplify
@@ -270,11 +276,52 @@ impl SceneConfig {
                 .map_err(|e| format!("[simplify]: {e}"))?;
         }
         if let Some(spawn) = &self.spawn {
-            if !(spawn.position.iter().all(|c| c.is_finite()) && spawn.yaw_deg.is_finite()) {
-                return Err("spawn has a non-finite value".into());
+            check_point("[spawn] position", spawn.position)?;
+            if !spawn.yaw_deg.is_finite() {
+                return Err(format!(
+                    "[spawn] yaw_deg is {}, expected degrees",
+                    spawn.yaw_deg
+                ));
             }
         }
         Ok(())
+    }
+}
+
+/// The units `meters_per_unit` may name. Far outside, the model's f32 coordinates
+/// overflow or vanish (1e30 wrote nulls into the manifest; 1e-300 made every vertex 0).
+const MIN_METERS_PER_UNIT: f64 = 1e-6;
+const MAX_METERS_PER_UNIT: f64 = 1e6;
+
+/// The highest eye a walker may have, metres: a tower's lookout, not an aircraft.
+const MAX_EYE_HEIGHT_M: f32 = 1000.0;
+
+/// The farthest a point of `scene.toml` may lie from the source origin, in source
+/// units: at any unit allowed, still well inside f32 once in metres (1e300 went into
+/// the manifest as null).
+const MAX_COORDINATE: f64 = 1e12;
+
+/// `x` as a person reads it: plainly at the sizes numbers usually have, in scientific
+/// notation far from them (1e-300 printed as 300 digits).
+fn number<T: Copy + Into<f64> + std::fmt::Display + std::fmt::LowerExp>(x: T) -> String {
+    let value: f64 = x.into();
+    if value == 0.0 || (1e-4..1e7).contains(&value.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// `point` (named `what`) as a point of the source frame: finite and within
+/// [`MAX_COORDINATE`].
+fn check_point(what: &str, point: [f64; 3]) -> Result<(), String> {
+    if point.iter().all(|c| c.abs() <= MAX_COORDINATE) {
+        Ok(())
+    } else {
+        let [x, y, z] = point.map(number);
+        Err(format!(
+            "{what} ({x}, {y}, {z}) is not a point within {MAX_COORDINATE:e} units of the origin"
+        ))
     }
 }
 
@@ -349,6 +396,45 @@ mod tests {
         );
         let error = SceneConfig::parse("[simplify]\nratio = 0.5", "d").unwrap_err();
         assert!(error.to_string().contains("unknown field"), "{error}");
+    }
+
+    /// Values TOML takes but the package cannot hold: each refused in a line naming the
+    /// field (1e300 and 1e30 had gone into the manifest as null, 1e-300 made every
+    /// vertex 0).
+    #[test]
+    fn values_past_what_the_package_holds_are_refused() {
+        for (text, expected) in [
+            (
+                "meters_per_unit = 1e30",
+                "meters_per_unit is 1e30, expected 1e-6 (a micrometre) to 1e6",
+            ),
+            (
+                "meters_per_unit = 1e-300",
+                "meters_per_unit is 1e-300, expected",
+            ),
+            (
+                "eye_height_m = 1e30",
+                "eye_height_m is 1e30, expected a height above 0",
+            ),
+            (
+                "[spawn]\nposition = [1e300, 0, 0]",
+                "[spawn] position (1e300, 0, 0) is not a point within 1e12 units",
+            ),
+            (
+                "[spawn]\nposition = [nan, 0, 0]",
+                "[spawn] position (NaN, 0, 0) is not a point",
+            ),
+            (
+                "[georeference]\nlatitude_deg = 1\nlongitude_deg = 2\norigin = [0, 1e40, 0]",
+                "[georeference] origin (0, 1e40, 0) is not a point",
+            ),
+        ] {
+            let error = SceneConfig::parse(text, "s/scene.toml")
+                .unwrap_err()
+                .to_string();
+            assert!(error.starts_with("s/scene.toml: "), "{error}");
+            assert!(error.contains(expected), "{text}: {error}");
+        }
     }
 
     #[test]

@@ -474,6 +474,31 @@ fn each_model_is_read_once_and_sites_are_not_models() {
     );
 }
 
+/// The pick index's cells cover the scene's height too: cells sized by the horizontal
+/// sides alone stacked a layer each for a tall scene (a 2 m post 150 m high was 189 KB
+/// of pick.bin for a few triangles; at a micrometre a unit it did not fit in memory).
+#[test]
+fn a_tall_thin_scene_has_a_small_pick_index() {
+    let work = TempDir::new("tall");
+    let model = work.path().join("post.obj");
+    let mut obj = String::new();
+    for (x, z) in [(0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0)] {
+        obj += &format!("v {x} 0 {z}\nv {x} 150 {z}\n");
+    }
+    for k in 0..4 {
+        let (a, b) = (1 + 2 * k, 1 + 2 * ((k + 1) % 4));
+        obj += &format!("f {a} {b} {}\nf {a} {} {}\n", b + 1, b + 1, a + 1);
+    }
+    std::fs::write(&model, obj).unwrap();
+    let site = work.path().join("site");
+    let report = build_site(&[model], &options(&site), &NoProgress).unwrap();
+    assert!(
+        report.manifest.pick.bytes < 4096,
+        "{}",
+        report.manifest.pick.bytes
+    );
+}
+
 #[test]
 fn a_failed_build_leaves_no_manifest_and_foreign_files_survive() {
     let work = TempDir::new("fail");
