@@ -53,7 +53,9 @@ pub(crate) fn chain(
         let (previous, previous_error) =
             levels.last().map_or((mesh, 0.0), |l| (&l.mesh, l.error_m));
         let target = ((f64::from(ratio) * full as f64).round() as usize).max(1);
-        if target >= previous.triangle_count() {
+        // A level that would save too little is not made (ratios of 0.99 and 0.98 made
+        // two levels of 1 % each); the next ratio may still save enough.
+        if target as f64 > MIN_STEP_REDUCTION * previous.triangle_count() as f64 {
             continue;
         }
         let budget_m = max_error_m - previous_error;
@@ -297,6 +299,16 @@ mod tests {
             assert!(reached <= target && reached + 2 >= target, "{triangles:?}");
         }
         assert!(levels.windows(2).all(|w| w[0].error_m <= w[1].error_m));
+    }
+
+    /// A level that would save under a tenth of its predecessor is not made, as the
+    /// format says; a later ratio that saves enough still is.
+    #[test]
+    fn levels_that_save_too_little_are_not_made() {
+        let levels = chain(&grid(10), &[0.99, 0.98, 0.5], &SimplifyOptions::default()).unwrap();
+        let triangles: Vec<usize> = levels.iter().map(|l| l.mesh.triangle_count()).collect();
+        assert_eq!(triangles.len(), 1, "{triangles:?}");
+        assert!(triangles[0] <= 100, "{triangles:?}");
     }
 
     /// `[simplify]` reaches every step: on a curved grid, endpoint placement keeps a
