@@ -597,20 +597,35 @@ fn heading(degrees: f64) -> f64 {
 }
 
 /// Without a configured spawn: on the ground near the scene's south edge (+Z), in the
-/// middle east–west, looking north (−Z) across it.
+/// middle east–west, looking north (−Z) across it. The ground is the lowest surface
+/// under that point, not the first one a ray from above meets: that was the roof of a
+/// closed room (the Cornell box's ceiling), with the walker on top of it, outside.
 fn default_spawn(bounds: &Aabb, collision: &CollisionIndex) -> Spawn {
     let size = bounds.size();
     let x = bounds.center().x;
     let z = bounds.max.z - 0.05 * size.z;
-    let top = Vec3::new(x, bounds.max.y + 1.0, z);
-    let ground = Ray::new(top, Vec3::NEG_Y)
-        .and_then(|ray| collision.pick(&ray, size.y + 2.0))
-        .map_or(bounds.min.y, |hit| hit.point.y);
+    // Below a hit by this much, the next cast starts past the surface it hit.
+    let step = (1e-5 * size.y).max(1e-3);
+    let mut from = Vec3::new(x, bounds.max.y + 1.0, z);
+    let mut ground = None;
+    for _ in 0..MAX_SPAWN_LAYERS {
+        let reach = from.y - bounds.min.y + 1.0;
+        let Some(hit) = Ray::new(from, Vec3::NEG_Y).and_then(|ray| collision.pick(&ray, reach))
+        else {
+            break;
+        };
+        ground = Some(hit.point.y);
+        from = Vec3::new(x, hit.point.y - step, z);
+    }
     Spawn {
-        position: [x, ground, z],
+        position: [x, ground.unwrap_or(bounds.min.y), z],
         yaw_deg: 0.0,
     }
 }
+
+/// Most surfaces [`default_spawn`] passes through on its way down: the floors of a tall
+/// building, and then some.
+const MAX_SPAWN_LAYERS: usize = 256;
 
 /// Writes the package: the old manifest retired first (or everything removed with
 /// `clean`), then the files, the viewer, the stale files' removal and, last, the new

@@ -474,6 +474,28 @@ fn each_model_is_read_once_and_sites_are_not_models() {
     );
 }
 
+/// Without a `[spawn]`, the walker starts on the lowest surface under the default
+/// point: in a closed room that is its floor, not the top of its ceiling (the first
+/// surface a ray from above meets), where it stood outside.
+#[test]
+fn the_default_spawn_in_a_closed_room_is_on_its_floor() {
+    let work = TempDir::new("room");
+    let model = work.path().join("room.obj");
+    // A 4 × 3 × 4 m box, faces inward.
+    let corners = "v 0 0 0\nv 4 0 0\nv 4 0 4\nv 0 0 4\nv 0 3 0\nv 4 3 0\nv 4 3 4\nv 0 3 4\n";
+    let faces = "f 1 2 3\nf 1 3 4\nf 5 7 6\nf 5 8 7\nf 1 5 6\nf 1 6 2\nf 2 6 7\nf 2 7 3\n\
+                 f 3 7 8\nf 3 8 4\nf 4 8 5\nf 4 5 1\n";
+    std::fs::write(&model, format!("{corners}{faces}")).unwrap();
+    let site = work.path().join("site");
+    let report = build_site(&[model], &options(&site), &NoProgress).unwrap();
+    let [x, y, z] = report.manifest.spawn.position;
+    assert!(y.abs() < 1e-3, "{x} {y} {z}");
+    assert!(
+        (0.0..4.0).contains(&x) && (0.0..4.0).contains(&z),
+        "{x} {y} {z}"
+    );
+}
+
 /// The pick index's cells cover the scene's height too: cells sized by the horizontal
 /// sides alone stacked a layer each for a tall scene (a 2 m post 150 m high was 189 KB
 /// of pick.bin for a few triangles; at a micrometre a unit it did not fit in memory).
