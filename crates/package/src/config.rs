@@ -8,7 +8,8 @@
 //! lod_ratios = [0.5, 0.25, 0.1] # triangles kept per level, of full detail
 //! eye_height_m = 1.7
 //!
-//! [georeference]                # origin is a source-frame point (default 0, 0, 0)
+//! [georeference]                # origin is a source-frame point (default 0, 0, 0):
+//!                               # the sources' own coordinates, before `up` turns them
 //! latitude_deg = 30.5119
 //! longitude_deg = 114.4136
 //! altitude_m = 25.0

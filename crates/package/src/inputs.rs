@@ -195,6 +195,9 @@ pub(crate) struct PackScene {
     pub source_origin_m: DVec3,
     /// Metres per unit of the first source: the unit `scene.toml`'s coordinates are in.
     pub source_meters_per_unit: f64,
+    /// The sources' up axis: `scene.toml`'s coordinates are the sources' own, turned
+    /// upright as their vertices are.
+    pub source_up: UpAxis,
 }
 
 /// A `[spawn]` closer to the models than this is never said to be far from them (see
@@ -211,7 +214,14 @@ impl PackScene {
     /// A point of `scene.toml`'s frame (the first source's units and coordinates) in the
     /// model frame.
     pub fn to_model(&self, p: [f64; 3]) -> Vec3 {
-        (DVec3::from_array(p) * self.source_meters_per_unit - self.source_origin_m).as_vec3()
+        // As the loaders turn a Z-up source's vertices (x, y, z) → (x, z, −y); the
+        // spawn and the georeference's origin stayed Z-up, 0.6 m off in a bathroom.
+        let [x, y, z] = p;
+        let upright = match self.source_up {
+            UpAxis::Y => DVec3::new(x, y, z),
+            UpAxis::Z => DVec3::new(x, z, -y),
+        };
+        (upright * self.source_meters_per_unit - self.source_origin_m).as_vec3()
     }
 
     /// How far (metres) the model-frame point `spawn` lies outside the models, when that
@@ -281,6 +291,7 @@ pub(crate) fn merge(scenes: Vec<Scene>, config: &SceneConfig) -> PackScene {
     let mut merged = PackScene {
         source_origin_m,
         source_meters_per_unit: scenes.first().map_or(1.0, meters),
+        source_up: scenes.first().map_or(UpAxis::Y, |s| s.source_up),
         ..PackScene::default()
     };
     for scene in scenes {

@@ -474,6 +474,30 @@ fn each_model_is_read_once_and_sites_are_not_models() {
     );
 }
 
+/// `scene.toml`'s points are the sources' own coordinates: with `up = "z"` they turn
+/// upright with the vertices (they stayed Z-up, the walker 0.6 m off in a bathroom).
+#[test]
+fn spawn_and_georeference_turn_upright_with_a_z_up_source() {
+    let work = TempDir::new("z-up");
+    let model = work.path().join("floor.obj");
+    std::fs::write(
+        &model,
+        "v 0 0 0\nv 10 0 0\nv 10 10 0\nv 0 10 0\nf 1 2 3\nf 1 3 4\n",
+    )
+    .unwrap();
+    let config = work.path().join("scene.toml");
+    std::fs::write(
+        &config,
+        "up = \"z\"\n[spawn]\nposition = [1.0, 2.0, 3.0]\n[georeference]\nlatitude_deg = 1\nlongitude_deg = 2\norigin = [4.0, 5.0, 6.0]\n",
+    )
+    .unwrap();
+    let site = work.path().join("site");
+    let report = build_site(&[model, config], &options(&site), &NoProgress).unwrap();
+    assert_eq!(report.manifest.spawn.position, [1.0, 3.0, -2.0]);
+    let georeference = report.manifest.georeference.unwrap();
+    assert_eq!(georeference.origin_model, [4.0, 6.0, -5.0]);
+}
+
 /// Without a `[spawn]`, the walker starts on the lowest surface under the default
 /// point: in a closed room that is its floor, not the top of its ceiling (the first
 /// surface a ray from above meets), where it stood outside.
