@@ -90,7 +90,7 @@ pub struct GeoConfig {
     #[serde(default)]
     pub heading_deg: f64,
     /// The source-frame point at that position.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "three_coordinates")]
     pub origin: [f64; 3],
 }
 
@@ -99,6 +99,7 @@ pub struct GeoConfig {
 #[serde(deny_unknown_fields)]
 pub struct SpawnConfig {
     /// The feet, source frame.
+    #[serde(deserialize_with = "three_coordinates")]
     pub position: [f64; 3],
     /// View direction, degrees clockwise seen from above, from −Z.
     #[serde(default)]
@@ -289,6 +290,13 @@ impl SceneConfig {
     }
 }
 
+/// A point as exactly three numbers: an array of five was taken as its first three.
+fn three_coordinates<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+    let values = Vec::<f64>::deserialize(d)?;
+    <[f64; 3]>::try_from(values.as_slice())
+        .map_err(|_| serde::de::Error::invalid_length(values.len(), &"3 coordinates"))
+}
+
 /// The units `meters_per_unit` may name. Far outside, the model's f32 coordinates
 /// overflow or vanish (1e30 wrote nulls into the manifest; 1e-300 made every vertex 0).
 const MIN_METERS_PER_UNIT: f64 = 1e-6;
@@ -422,6 +430,10 @@ mod tests {
                 "[spawn] position (1e300, 0, 0) is not a point within 1e12 units",
             ),
             (
+                "[spawn]\nposition = [0.1, 0.2, 0.3, 99.0, 5]",
+                "scene.toml:2: column 12: invalid length 5, expected 3 coordinates",
+            ),
+            (
                 "[spawn]\nposition = [nan, 0, 0]",
                 "[spawn] position (NaN, 0, 0) is not a point",
             ),
@@ -433,7 +445,7 @@ mod tests {
             let error = SceneConfig::parse(text, "s/scene.toml")
                 .unwrap_err()
                 .to_string();
-            assert!(error.starts_with("s/scene.toml: "), "{error}");
+            assert!(error.starts_with("s/scene.toml:"), "{error}");
             assert!(error.contains(expected), "{text}: {error}");
         }
     }
