@@ -191,10 +191,12 @@ pub enum ConfigError {
         message: String,
     },
     /// A value out of range.
-    #[error("{path}: {message}")]
+    #[error("{path}{line}: {message}")]
     Invalid {
         /// The file.
         path: String,
+        /// `:LINE` of the value, or empty where it cannot be found.
+        line: String,
         /// What is wrong.
         message: String,
     },
@@ -226,68 +228,112 @@ impl SceneConfig {
                 message: e.message().trim_end().replace('\n', " "),
             }
         })?;
-        config.check().map_err(|message| ConfigError::Invalid {
-            path: name.into(),
-            message,
-        })?;
+        config
+            .check()
+            .map_err(|(field, message)| ConfigError::Invalid {
+                path: name.into(),
+                line: line_of(text, field).map_or_else(String::new, |n| format!(":{n}")),
+                message,
+            })?;
         Ok(config)
     }
 
-    fn check(&self) -> Result<(), String> {
+    /// Checks the values TOML took; a refusal names the field (as [`line_of`] takes
+    /// it) whose line the error gives.
+    fn check(&self) -> Result<(), (&'static str, String)> {
         if let Some(m) = self.meters_per_unit {
             if !(MIN_METERS_PER_UNIT..=MAX_METERS_PER_UNIT).contains(&m) {
-                return Err(format!(
+                let message = format!(
                     "meters_per_unit is {}, expected 1e-6 (a micrometre) to 1e6 (a thousand \
                      kilometres)",
                     number(m)
-                ));
+                );
+                return Err(("meters_per_unit", message));
             }
         }
         if let Some(h) = self.eye_height_m {
             if !(h > 0.0 && h <= MAX_EYE_HEIGHT_M) {
-                return Err(format!(
+                let message = format!(
                     "eye_height_m is {}, expected a height above 0 and up to {MAX_EYE_HEIGHT_M} m",
                     number(h)
-                ));
+                );
+                return Err(("eye_height_m", message));
             }
         }
         if let Some(ratios) = &self.lod_ratios {
-            check_lod_ratios(ratios)?;
+            check_lod_ratios(ratios).map_err(|e| ("lod_ratios", e))?;
         }
         if let Some(geo) = &self.georeference {
+            let field = if (-90.0..=90.0).contains(&geo.latitude_deg) {
+                "georeference.longitude_deg"
+            } else {
+                "georeference.latitude_deg"
+            };
             if !(-90.0..=90.0).contains(&geo.latitude_deg)
                 || !(-180.0..=180.0).contains(&geo.longitude_deg)
             {
-                return Err(format!(
+                let message = format!(
                     "georeference ({}, {}) is not a latitude and longitude in degrees",
                     geo.latitude_deg, geo.longitude_deg
+                );
+                return Err((field, message));
+            }
+            if !geo.altitude_m.is_finite() {
+                return Err((
+                    "georeference.altitude_m",
+                    "georeference altitude_m must be finite".into(),
                 ));
             }
-            if !(geo.altitude_m.is_finite() && geo.heading_deg.is_finite()) {
-                return Err(format!(
-                    "georeference altitude_m {} and heading_deg {} must be finite",
-                    geo.altitude_m, geo.heading_deg
+            if !geo.heading_deg.is_finite() {
+                return Err((
+                    "georeference.heading_deg",
+                    "georeference heading_deg must be finite".into(),
                 ));
             }
-            check_point("[georeference] origin", geo.origin)?;
+            check_point("[georeference] origin", geo.origin)
+                .map_err(|e| ("georeference.origin", e))?;
         }
         if let Some(simplify) = &self.simplify {
             simplify
                 .options()
                 .check()
-                .map_err(|e| format!("[simplify]: {e}"))?;
+                .map_err(|e| ("[simplify]", format!("[simplify]: {e}")))?;
         }
         if let Some(spawn) = &self.spawn {
-            check_point("[spawn] position", spawn.position)?;
+            check_point("[spawn] position", spawn.position).map_err(|e| ("spawn.position", e))?;
             if !spawn.yaw_deg.is_finite() {
-                return Err(format!(
-                    "[spawn] yaw_deg is {}, expected degrees",
-                    spawn.yaw_deg
-                ));
+                let message = format!("[spawn] yaw_deg is {}, expected degrees", spawn.yaw_deg);
+                return Err(("spawn.yaw_deg", message));
             }
         }
         Ok(())
     }
+}
+
+/// The line (from 1) that sets `field` in `text`: `key` at the top level, `table.key`
+/// within `[table]`, or `[table]` for the table's header. `None` where it is set some
+/// other way (an inline table, a dotted key), and the error names no line.
+fn line_of(text: &str, field: &str) -> Option<usize> {
+    let (table, key) = match field.strip_prefix('[').and_then(|f| f.strip_suffix(']')) {
+        Some(header) => (header, ""),
+        None => field.rsplit_once('.').unwrap_or(("", field)),
+    };
+    let mut current = "";
+    for (index, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if let Some(header) = line.strip_prefix('[').and_then(|l| l.split(']').next()) {
+            current = header.trim();
+            if key.is_empty() && current == table {
+                return Some(index + 1);
+            }
+            continue;
+        }
+        let name = line.split('=').next().unwrap_or_default().trim();
+        if !key.is_empty() && current == table && name == key && line.contains('=') {
+            return Some(index + 1);
+        }
+    }
+    None
 }
 
 /// A point as exactly three numbers: an array of five was taken as its first three.
@@ -401,7 +447,7 @@ mod tests {
             .to_string();
         assert_eq!(
             error,
-            "c/scene.toml: [simplify]: feature weight is 0.5, expected a finite number ≥ 1"
+            "c/scene.toml:1: [simplify]: feature weight is 0.5, expected a finite number ≥ 1"
         );
         let error = SceneConfig::parse("[simplify]\nratio = 0.5", "d").unwrap_err();
         assert!(error.to_string().contains("unknown field"), "{error}");
@@ -448,6 +494,22 @@ mod tests {
             assert!(error.starts_with("s/scene.toml:"), "{error}");
             assert!(error.contains(expected), "{text}: {error}");
         }
+        // Each names its line, the table's where the value is its own.
+        let line = |text: &str| {
+            let error = SceneConfig::parse(text, "s").unwrap_err().to_string();
+            error.split(':').nth(1).unwrap_or_default().to_string()
+        };
+        assert_eq!(line("up = \"y\"\neye_height_m = 0\n"), "2");
+        assert_eq!(
+            line("[spawn]\nyaw_deg = 1\nposition = [1e300, 0, 0]\n"),
+            "3"
+        );
+        assert_eq!(
+            line("lod_ratios = [0.5]\n[simplify]\nuv_weight = -1\n"),
+            "2"
+        );
+        let inline = SceneConfig::parse("spawn = { position = [1e300, 0, 0] }", "s");
+        assert!(inline.unwrap_err().to_string().starts_with("s: [spawn]"));
     }
 
     #[test]
