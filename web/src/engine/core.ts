@@ -162,6 +162,11 @@ export class SpatialCore implements SegmentQuery {
     return this.core.isBlocked(ax, ay, az, bx, by, bz);
   }
 
+  isCovered(x: number, z: number, fromY: number, toY: number): boolean {
+    if (!(fromY > toY)) return false;
+    return this.core.pick(x, fromY, z, 0, -1, 0, fromY - toY) >= 0;
+  }
+
   firstHit(ax: number, ay: number, az: number, bx: number, by: number, bz: number, hit: HitOut): number {
     const id = this.core.firstHit(ax, ay, az, bx, by, bz);
     if (id >= 0) {

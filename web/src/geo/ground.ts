@@ -1,11 +1,15 @@
 // Where a GPS fix puts the walker: the walkable ground nearest to the fix within the
-// fix's reported accuracy, never a roof or the inside of a wall.
+// fix's reported accuracy, never a roof, the inside of a building or of a wall.
 //
-// A point (x, z) is walkable ground when a ray down from above the scene meets an
-// upward-facing surface with nothing under it (a roof has a floor or the ground below
-// it; a bridge deck or a canopy too — the walker is put beside them, not on them), and
-// the body's radius around the eye is clear of walls. Candidates are tried on rings of
-// growing radius around the fix, up to the accuracy (clamped), nearest first.
+// A point (x, z) is walkable ground when a ray down from above the scene meets, in the
+// collision index, an upward-facing surface with no room under it (a roof has a floor
+// or the ground a storey below it; a bridge deck too — the walker is put beside them,
+// not on them; paving laid on a lawn, or a terrace lower than the eye, is ground), with
+// nothing over it up to the eye in the pick index (every object, roofs included: the
+// collision index keeps only what a walker on the ground can reach, so inside a closed
+// building its floor looked like open ground), and the body's radius around the eye is
+// clear of walls. Candidates are tried on rings of growing radius around the fix, up
+// to the accuracy (clamped), nearest first.
 
 import type { Aabb, Vec3 } from '../engine/manifest';
 
@@ -14,6 +18,8 @@ export interface SegmentQuery {
   /** First hit on the segment a→b: object id or −1; the point's y and normal's y in `hit`. */
   firstHit(ax: number, ay: number, az: number, bx: number, by: number, bz: number, hit: HitOut): number;
   isBlocked(ax: number, ay: number, az: number, bx: number, by: number, bz: number): boolean;
+  /** Whether any object (the pick index: roofs, canopies) crosses the vertical from `fromY` down to `toY` at (x, z). */
+  isCovered(x: number, z: number, fromY: number, toY: number): boolean;
 }
 
 export interface HitOut {
@@ -51,8 +57,9 @@ export function isWalkable(q: SegmentQuery, bounds: Aabb, x: number, z: number, 
   if (q.firstHit(x, top, z, x, bottom, z, hit) < 0) return null;
   const y = hit.y;
   if (hit.normalY < MIN_UP_NORMAL) return null;
-  if (q.firstHit(x, y - 0.05, z, x, bottom, z, hit) >= 0) return null;
   const eye = y + o.eyeHeightM;
+  if (q.firstHit(x, y - o.eyeHeightM, z, x, bottom, z, hit) >= 0) return null;
+  if (q.isCovered(x, z, top, eye)) return null;
   const knee = y + 0.5;
   const r = o.radiusM + 0.05;
   for (const h of [eye, knee]) {

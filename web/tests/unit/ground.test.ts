@@ -33,6 +33,32 @@ const scene: SegmentQuery = {
     if (Math.max(ay, by) <= 0 || Math.min(ay, by) >= 10) return false;
     return inBuilding(ax, az) !== inBuilding(bx, bz);
   },
+  isCovered(x, z, fromY, toY) {
+    return inBuilding(x, z) && toY <= 10 && 10 <= fromY;
+  },
+};
+
+// The same, as the real indexes have it: the collision index without the roof (it keeps
+// only what a walker on the ground reaches), a paved square laid 5 cm over the ground
+// at 20..30, and a terrace 1.5 m up at -30..-20; the pick index with the roof.
+const inSquare = (x: number, z: number) => x >= 20 && x <= 30 && z >= 20 && z <= 30;
+const onTerrace = (x: number, z: number) => x >= -30 && x <= -20 && z >= 20 && z <= 30;
+const walkerScene: SegmentQuery = {
+  ...scene,
+  firstHit(ax, ay, az, _bx, by, _bz, hit: HitOut) {
+    const surfaces: number[] = [];
+    if (inSquare(ax, az)) surfaces.push(0.05);
+    if (onTerrace(ax, az)) surfaces.push(1.5);
+    if (inGround(ax, az)) surfaces.push(0);
+    for (const y of surfaces) {
+      if (y <= ay && y >= by) {
+        hit.y = y;
+        hit.normalY = 1;
+        return 0;
+      }
+    }
+    return -1;
+  },
 };
 
 describe('snapping a GPS fix to walkable ground', () => {
@@ -71,5 +97,21 @@ describe('snapping a GPS fix to walkable ground', () => {
   it('takes a fix just outside the edge onto the model when within its accuracy', () => {
     const r = snapToGround(scene, bounds, 52, 0, 10);
     expect(r.kind).toBe('ground');
+  });
+
+  it('never puts a fix inside a building whose roof only the pick index has', () => {
+    // The floor inside looked like open ground (a fix in the Library stood in it, shut in).
+    const r = snapToGround(walkerScene, bounds, 3.5, 0, 8);
+    expect(r.kind).toBe('ground');
+    if (r.kind === 'ground') expect(inBuilding(r.feet[0], r.feet[2])).toBe(false);
+    expect(snapToGround(walkerScene, bounds, 0, 0, 3).kind).toBe('no-ground');
+  });
+
+  it('stands on paving laid over the ground, and on a terrace lower than the eye', () => {
+    // Paving had a surface under it and was taken for a roof: "no walkable ground".
+    const square = snapToGround(walkerScene, bounds, 25, 25, 5);
+    expect(square).toEqual({ kind: 'ground', feet: [25, 0.05, 25], distanceM: 0 });
+    const terrace = snapToGround(walkerScene, bounds, -25, 25, 5);
+    expect(terrace).toEqual({ kind: 'ground', feet: [-25, 1.5, 25], distanceM: 0 });
   });
 });
