@@ -34,8 +34,11 @@ export interface LoadingState {
   firstViewMs: number | null;
   /** Whether the walker can move and picking works (the collision and pick indices are loaded). */
   walkable: boolean;
+  /** Files in the package. */
   files: number;
   filesLoaded: number;
+  /** Files loaded plus those the view still waits for: what "Refining… N/M" counts to. */
+  filesWanted: number;
   bytesLoaded: number;
   error: string | null;
 }

@@ -72,6 +72,7 @@ export class Viewer {
     walkable: false,
     files: 0,
     filesLoaded: 0,
+    filesWanted: 0,
     bytesLoaded: 0,
     error: null,
   };
@@ -219,6 +220,11 @@ export class Viewer {
 
   private async adoptBytes(f: number, bytes: Uint8Array): Promise<void> {
     const file = this.manifest!.files[f]!;
+    // A cut-off download is said as such, not as the GLB parser's "Invalid typed array
+    // length: 192"; a finer level then is tried again (the queue retries failures).
+    if (bytes.byteLength !== file.bytes) {
+      throw new Error(`${file.path}: ${bytes.byteLength} of its ${file.bytes} bytes arrived`);
+    }
     const whole = bytes.byteOffset === 0 && bytes.byteLength === bytes.buffer.byteLength;
     const buf = (whole ? bytes.buffer : bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength)) as ArrayBuffer;
     const gltf = await this.loader.parseAsync(buf, this.baseUrl);
@@ -286,7 +292,13 @@ export class Viewer {
 
   private afterFrame(now: number): void {
     const q = this.queue!;
-    this.loading.filesLoaded = q.loadedFiles;
+    const wanted = q.loadedFiles + q.pending + q.active;
+    if (q.loadedFiles !== this.loading.filesLoaded || wanted !== this.loading.filesWanted) {
+      // The bar counts files as they come (it was drawn only when the state changed).
+      this.loading.filesLoaded = q.loadedFiles;
+      this.loading.filesWanted = wanted;
+      this.events.loading(this.loading);
+    }
     if (this.coarseReady && this.loading.firstViewMs === null) {
       this.loading.firstViewMs = now;
       this.resolveReady();

@@ -37,6 +37,14 @@ const LOADING = 1;
 const LOADED = 2;
 const FAILED = 3;
 
+/**
+ * Tries a file gets before it is given up on, and the wait before the second: doubled
+ * for each later one (1, 2, 4 s). A phone network drops a request now and then, and a
+ * file given up on at its first failure left its objects coarse for the whole visit.
+ */
+export const MAX_ATTEMPTS = 4;
+export const FIRST_RETRY_MS = 1000;
+
 /** The refinement queue: each frame the viewer says which files it wants and how badly. */
 export class FileQueue {
   private readonly state: Uint8Array;
@@ -46,15 +54,22 @@ export class FileQueue {
   /** Files fetched and adopted, bytes of them. */
   loadedFiles = 0;
   loadedBytes = 0;
+  /** Files given up on after [`MAX_ATTEMPTS`] failed tries. */
   failures = 0;
+  private readonly attempts: Uint8Array;
+  /** When each failed file may be tried again (`now()` time, ms). */
+  private readonly retryAt: Float64Array;
 
   constructor(
     private readonly manifest: Manifest,
     private readonly load: (file: number) => Promise<void>,
     readonly maxActive = 4,
+    private readonly now: () => number = () => performance.now(),
   ) {
     this.state = new Uint8Array(manifest.files.length);
     this.priority = new Float64Array(manifest.files.length).fill(Infinity);
+    this.attempts = new Uint8Array(manifest.files.length);
+    this.retryAt = new Float64Array(manifest.files.length);
   }
 
   isLoaded(file: number): boolean {
@@ -110,12 +125,13 @@ export class FileQueue {
 
   /** Starts the most wanted fetches, up to `maxActive` at once. */
   pump(): void {
+    const now = this.now();
     while (this.active < this.maxActive) {
       let best = -1;
       let bestP = Infinity;
       for (const f of this.wantedList) {
         const p = this.priority[f]!;
-        if (this.state[f] === NONE && p < bestP) {
+        if (this.state[f] === NONE && p < bestP && this.retryAt[f]! <= now) {
           best = f;
           bestP = p;
         }
@@ -132,9 +148,17 @@ export class FileQueue {
         (e: unknown) => {
           this.active--;
           if (generation !== this.generation) return;
-          this.state[best] = FAILED;
-          this.failures++;
-          console.warn(`meshwalk: ${this.manifest.files[best]?.path}: ${String(e)}`);
+          const attempts = ++this.attempts[best]!;
+          const path = this.manifest.files[best]?.path;
+          if (attempts >= MAX_ATTEMPTS) {
+            this.state[best] = FAILED;
+            this.failures++;
+            console.warn(`meshwalk: ${path}: ${String(e)}; given up after ${attempts} tries`);
+            return;
+          }
+          this.state[best] = NONE;
+          this.retryAt[best] = this.now() + FIRST_RETRY_MS * 2 ** (attempts - 1);
+          console.warn(`meshwalk: ${path}: ${String(e)}; trying again`);
         },
       );
     }

@@ -25,7 +25,7 @@ export class LoadingBar {
         text = s.error ?? 'Could not load the scene';
         break;
       case 'refining':
-        text = s.walkable ? `Refining… ${s.filesLoaded}/${s.files} files` : `Loading walls and ground… ${pct} %`;
+        text = s.walkable ? `Refining… ${s.filesLoaded}/${s.filesWanted} files` : `Loading walls and ground… ${pct} %`;
         break;
       case 'complete':
         text = '';
