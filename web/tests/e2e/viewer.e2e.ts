@@ -175,6 +175,20 @@ describe('phone viewer', () => {
     expect(Math.abs(p[1])).toBeLessThan(0.05);
   });
 
+  it('"Locate me" inside the Library never stands inside it', async () => {
+    // The collision index has no roofs (only what a walker on the ground reaches): a fix
+    // in the Library stood on its floor, shut in. Wherever it lands now, it is outside.
+    const library = (await phone.page.evaluate(() => window.meshwalk!.objects())).find((o) => o.name === 'Library')!;
+    const centre = { x: (library.min[0]! + library.max[0]!) / 2, z: (library.min[2]! + library.max[2]!) / 2 };
+    await phone.context.setGeolocation({ ...latLonOf(centre.x, centre.z), accuracy: 40 });
+    await phone.page.evaluate(() => window.meshwalk!.setPosition(15, 12, { headingDeg: 0 }));
+    await phone.page.locator('#btn-locate').tap();
+    await phone.page.waitForFunction(() => /You are here|No walkable/.test(window.meshwalk!.message), null, { timeout: 10000 });
+    const p = await phone.page.evaluate(() => window.meshwalk!.feet as V3);
+    const inside = p[0] > library.min[0]! && p[0] < library.max[0]! && p[2] > library.min[2]! && p[2] < library.max[2]!;
+    expect(inside).toBe(false);
+  });
+
   it('"Locate me" outside the campus says so and does not jump', async () => {
     const before = await position();
     await phone.context.setGeolocation({ ...latLonOf(0, -3000), accuracy: 10 });
