@@ -35,7 +35,7 @@ const viewer = new Viewer(
     loading: (s) => loadingBar.show(s),
     frame: (s, now) => hud.show(s, now),
     label: (l) => (l ? label.show(l.name, l.description) : label.hide()),
-    message: (text) => toast.show(text),
+    message: (text, ms) => toast.show(text, ms),
   },
 );
 

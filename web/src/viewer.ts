@@ -15,6 +15,9 @@ import { Keys, Motion } from './input/motion';
 import { ObjectTable } from './render/objects';
 import { emptyStats, type FrameStats, type LabelState, type LoadingState } from './state';
 
+/** How long "Locate me" waits for a fix before saying there is none. */
+const LOCATE_TIMEOUT_MS = 15000;
+
 export interface ViewerOptions {
   manifestUrl: string;
   /** Largest device-pixel ratio drawn (fill rate on phones). */
@@ -33,7 +36,8 @@ export interface ViewerEvents {
   loading(s: LoadingState): void;
   frame(s: FrameStats, now: number): void;
   label(l: LabelState | null): void;
-  message(text: string): void;
+  /** Shows `text` for `ms` (the toast's own few seconds when not given). */
+  message(text: string, ms?: number): void;
 }
 
 const DEG = Math.PI / 180;
@@ -438,7 +442,9 @@ export class Viewer {
       this.events.message('This browser cannot tell where you are.');
       return;
     }
-    this.events.message('Finding where you are…');
+    // Shown for as long as the answer may take: it went after 5 s of a 15 s wait, and
+    // the screen said nothing while the phone was still looking.
+    this.events.message('Finding where you are…', LOCATE_TIMEOUT_MS + 1000);
     navigator.geolocation.getCurrentPosition(
       (pos) => {
         const p = wgs84ToModel(geo, pos.coords.latitude, pos.coords.longitude, null, [0, 0, 0]);
@@ -459,7 +465,7 @@ export class Viewer {
               : 'Your location is not available right now.',
         );
       },
-      { enableHighAccuracy: true, timeout: 15000, maximumAge: 0 },
+      { enableHighAccuracy: true, timeout: LOCATE_TIMEOUT_MS, maximumAge: 0 },
     );
   }
 
