@@ -21,8 +21,13 @@ pub struct ServeArgs {
 pub fn run(args: &ServeArgs) -> anyhow::Result<()> {
     // Any other folder would be handed out whole, to the network with --host 0.0.0.0.
     if args.site.is_dir() && !meshwalk_package::is_site(&args.site) {
+        let why = if args.site.join("manifest.json").exists() {
+            "its manifest.json is not a meshwalk manifest"
+        } else {
+            "no manifest.json"
+        };
         anyhow::bail!(
-            "{} is not a meshwalk site (no manifest.json): give the folder `meshwalk build` wrote",
+            "{} is not a meshwalk site ({why}): give the folder `meshwalk build` wrote",
             args.site.display()
         );
     }

@@ -218,6 +218,15 @@ fn serve_refuses_a_folder_that_is_not_a_site() {
         "error: examples/models is not a meshwalk site (no manifest.json): give the folder \
          `meshwalk build` wrote"
     );
+    let dir = TempDir::new("serve-corrupt");
+    std::fs::write(dir.0.join("manifest.json"), "{\"mine\": 1}").unwrap();
+    let output = meshwalk(&["serve", &dir.join(""), "--port", "0"]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(
+        stderr(&output).contains("(its manifest.json is not a meshwalk manifest)"),
+        "{}",
+        stderr(&output)
+    );
 }
 
 #[test]
