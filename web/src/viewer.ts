@@ -145,9 +145,15 @@ export class Viewer {
   /** Loads the package: manifest, then core + blobs + coarse bundle in parallel. */
   async load(): Promise<void> {
     try {
-      const res = await fetch(this.options.manifestUrl);
-      if (!res.ok) throw new Error(`${this.options.manifestUrl}: HTTP ${res.status}`);
-      const m = parseManifest(await res.json());
+      const manifestUrl = this.options.manifestUrl;
+      const res = await fetch(manifestUrl);
+      if (!res.ok) throw new Error(`the scene's manifest ${manifestUrl} is not on the server (HTTP ${res.status})`);
+      // A Wi-Fi login page or a cut-off download, said as such rather than as the JSON
+      // parser's "Unexpected token '<'".
+      const json: unknown = await res.json().catch(() => {
+        throw new Error(`the scene's manifest ${manifestUrl} is not JSON (a network's login page, or a cut-off download?)`);
+      });
+      const m = parseManifest(json);
       this.manifest = m;
       this.table = new ObjectTable(m);
       this.scene.add(this.table.root);
@@ -239,7 +245,7 @@ export class Viewer {
     console.error(`meshwalk: ${message}`);
     this.loading.error = message;
     this.setLoading('error');
-    this.events.message(`Could not load the scene: ${message}`);
+    this.events.message(`Could not load the scene: ${message}. Reload the page to try again.`, 30_000);
   }
 
   private setLoading(state: LoadingState['state']): void {

@@ -189,6 +189,19 @@ describe('phone viewer', () => {
     expect(inside).toBe(false);
   });
 
+  it('a manifest answered by a login page says so, and how to try again', async () => {
+    // A captive portal answers every request with its page: the JSON parser's
+    // "Unexpected token '<'" told the person nothing.
+    const page = await phone.context.newPage();
+    await page.route('**/manifest.json', (route) => route.fulfill({ status: 200, contentType: 'text/html', body: '<!doctype html><p>Log in to the Wi-Fi</p>' }));
+    await page.goto(`${url}?dpr=1`);
+    await page.waitForFunction(() => window.meshwalk?.loading.state === 'error', null, { timeout: 20000 });
+    const toast = await page.locator('#toast').textContent();
+    expect(toast).toContain('is not JSON (a network');
+    expect(toast).toContain('Reload the page to try again.');
+    await page.close();
+  });
+
   it('"Locate me" outside the campus says so and does not jump', async () => {
     const before = await position();
     await phone.context.setGeolocation({ ...latLonOf(0, -3000), accuracy: 10 });
