@@ -348,16 +348,17 @@ fn pick_index(scene: &PackScene, levels: &[Vec<Level>]) -> Result<CollisionIndex
     Ok(CollisionIndex::build(&meshes, &options)?)
 }
 
-/// Cells of the pick index: the scene's larger horizontal side over [`PICK_CELLS`] (the
-/// cells only serve walker-style segment queries, which nothing asks of this index).
+/// Cells of the pick index: the longest of the scene's horizontal sides and the
+/// `height` it covers, over [`PICK_CELLS`] (the cells only serve walker-style segment
+/// queries, which nothing asks of this index).
 fn pick_cell_size(size: Vec3, height: f32) -> Option<f32> {
     let side = size.x.max(size.z).max(height);
     (side.is_finite() && side > 0.0).then(|| side / PICK_CELLS)
 }
 
 /// Cells of the pick index's grid along its longest side, the height it covers
-/// included: cells sized by the horizontal sides alone stacked a layer each for a tall
-/// or a small scene (a 20 m tower base 150 m high: 17 × 17 × 301 cells for 10
+/// included: cells sized by the horizontal sides alone stacked layer on layer for a
+/// tall or a small scene (a 20 m tower base 150 m high: 17 × 17 × 301 cells for 10
 /// triangles; the bunny in millimetres, 4.4 MB; at a micrometre a unit, the grid did
 /// not fit in memory).
 const PICK_CELLS: f32 = 16.0;
