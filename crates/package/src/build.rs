@@ -107,7 +107,7 @@ fn run(
     config: &SceneConfig,
     options: &BuildOptions,
     inputs: &[PathBuf],
-    warnings: Vec<String>,
+    mut warnings: Vec<String>,
     started: Instant,
     progress: &dyn Progress,
 ) -> Result<BuildReport, BuildError> {
@@ -120,6 +120,14 @@ fn run(
         .or_else(|| config.lod_ratios.clone())
         .unwrap_or_else(|| DEFAULT_LOD_RATIOS.to_vec());
     check_lod_ratios(&ratios).map_err(BuildError::Options)?;
+    if ratios.is_empty() {
+        // Allowed (a small scene needs none), but then the first view is everything.
+        warnings.push(
+            "no levels of detail (the LOD ratios are an empty list): the first view downloads \
+             every object at full detail"
+                .into(),
+        );
+    }
     let settings = Settings {
         ratios,
         simplify: config.simplify.unwrap_or_default().options(),

@@ -380,6 +380,28 @@ fn scene_toml_describes_its_objects_and_warns_of_a_name_that_matches_none() {
     );
 }
 
+/// An empty list of LOD ratios is allowed, and said: the first view is then every
+/// object at full detail (it was taken without a word).
+#[test]
+fn no_levels_of_detail_are_warned_of() {
+    let work = TempDir::new("no-lods");
+    let site = work.path().join("site");
+    let options = BuildOptions {
+        lod_ratios: Some(Vec::new()),
+        ..options(&site)
+    };
+    let report = build_site(&[CAMPUS_MINI.into()], &options, &NoProgress).unwrap();
+    assert!(
+        report
+            .warnings
+            .iter()
+            .any(|w| w.starts_with("no levels of detail")),
+        "{:?}",
+        report.warnings
+    );
+    assert!(report.manifest.objects.iter().all(|o| o.levels.len() == 1));
+}
+
 /// A `[spawn]` far outside the models (a coordinate in millimetres, or in another
 /// frame) is kept as asked but warned of; one on or near them is not.
 #[test]
