@@ -362,6 +362,15 @@ fn node_cycle_names_the_node() {
         &load_error(&bytes, "level.glb"),
         "level.glb: node 0: is reached twice",
     );
+    // Without a scene, a cycle leaves no node to start from: said as such, not as "no
+    // triangles".
+    json.as_object_mut().unwrap().remove("scenes");
+    json.as_object_mut().unwrap().remove("scene");
+    let bytes = glb(&json, &triangle_bin(TRIANGLE, [0, 1, 2]));
+    assert_names(
+        &load_error(&bytes, "loop.glb"),
+        "loop.glb: nodes: have no root: with no scene, every node is another's child, a cycle",
+    );
 }
 
 #[test]

@@ -30,7 +30,15 @@ pub(super) fn mesh_nodes(
 ) -> Result<Vec<MeshNode>, Diagnostic> {
     let mut reached = vec![false; root.nodes.len()];
     let mut found = Vec::new();
-    let mut pending: Vec<(usize, DMat4, usize)> = scene_roots(root)
+    let roots = scene_roots(root);
+    if roots.is_empty() && root.scenes.is_empty() && !root.nodes.is_empty() {
+        // Every node a child of another: they form a cycle (it read "no triangles").
+        return Err(context.error(
+            Location::Item("nodes".into()),
+            "have no root: with no scene, every node is another's child, a cycle",
+        ));
+    }
+    let mut pending: Vec<(usize, DMat4, usize)> = roots
         .into_iter()
         .rev()
         .map(|node| (node, root_transform, 1))
