@@ -302,7 +302,7 @@ export class Viewer {
 
   private afterFrame(now: number): void {
     const q = this.queue!;
-    const wanted = q.loadedFiles + q.pending + q.active;
+    const wanted = q.loadedFiles + q.outstanding;
     if (q.loadedFiles !== this.loading.filesLoaded || wanted !== this.loading.filesWanted) {
       // The bar counts files as they come (it was drawn only when the state changed).
       this.loading.filesLoaded = q.loadedFiles;

@@ -123,6 +123,11 @@ export class FileQueue {
     return this.wantedList.length;
   }
 
+  /** Files the view still waits for: loading, or wanted and not yet started. */
+  get outstanding(): number {
+    return this.active + this.wantedList.filter((f) => this.state[f] === NONE).length;
+  }
+
   /** Starts the most wanted fetches, up to `maxActive` at once. */
   pump(): void {
     const now = this.now();

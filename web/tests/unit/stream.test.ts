@@ -33,6 +33,10 @@ describe('the refinement queue', () => {
     await frame();
     expect(tries).toEqual([0]);
     expect(q.isLoaded(1)).toBe(false);
+    // Waiting for its next try, it is still to come.
+    q.begin();
+    q.want(1, 5);
+    expect(q.outstanding).toBe(1);
     clock.ms = FIRST_RETRY_MS - 1;
     await frame();
     expect(tries).toEqual([0]);
